@@ -1,0 +1,22 @@
+# The two commands of the README: `make run` (the main job) and `make test`.
+# Both do the whole set-up first (tools/setup.sh: pinned venv, wheel fix, colcon build);
+# the set-up is idempotent and takes about a second when nothing changed.
+SHELL := /bin/bash
+RUN_ARGS ?=
+PYTEST_ARGS ?=
+
+.PHONY: setup test run experiment bench
+
+setup:
+	@bash tools/setup.sh
+
+test: setup
+	@bash tools/with-env.sh python -m pytest -q $(PYTEST_ARGS) tests
+
+# The paper's 18-run experiment through the ROS 2 node graph, recorded to MCAP.
+run: setup
+	@bash tools/with-env.sh python -m auv_sil.cli campaign $(RUN_ARGS)
+
+# The same experiment in-process (no DDS), both disturbance modes.
+experiment: setup
+	@bash tools/with-env.sh python -m auv_sil.cli experiment $(RUN_ARGS)

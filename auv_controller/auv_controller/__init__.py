@@ -1,0 +1,1 @@
+"""Integrated roll/pitch modified exponential reaching-law sliding-mode controller with adaptive-neuron gain tuning; controller node."""

@@ -1,0 +1,1 @@
+"""ITTC irregular long-crested sea and wave loads on the simplified NPS AUV II hull; wave node."""
