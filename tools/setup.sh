@@ -37,8 +37,11 @@ if [ -x "$venv/bin/python" ] && [ "$(cat "$venv_stamp" 2>/dev/null)" = "$venv_ha
 else
   log "creating venv and installing pinned packages ($venv)"
   "$py" -m venv "$venv"
+  # (This machine's pip configuration names absent local indexes; drop those warnings.)
   "$venv/bin/python" -m pip install --disable-pip-version-check --no-input -q \
-    -r "$root/tools/requirements.txt" -c "$root/tools/constraints.txt"
+    -r "$root/tools/requirements.txt" -c "$root/tools/constraints.txt" 2>&1 \
+    | { grep -v "^WARNING: Location '.*' is ignored" || true; }
+  if [ "${PIPESTATUS[0]}" -ne 0 ]; then echo "setup: error: pip install failed" >&2; exit 1; fi
   rm -f "$ws/install/.auv-sil-build-stamp"
   printf '%s\n' "$venv_hash" > "$venv_stamp"
 fi
