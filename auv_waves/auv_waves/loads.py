@@ -1,0 +1,326 @@
+"""Wave force and moment on the simplified hull, seed [10]-[13] and the dF/dM integrals.
+
+Force density (body FRD, nominal orientation; docs/model_waves.md has the readings):
+
+    drag     dF_d = C_D,d rho |V_rel,d| V_rel,d / 2 dA_d                         [11]
+    inertia  dF_d = C_M,d rho (a_W,d - a_body,d) dV                              [12]
+    V_rel = V_W - (v_lin - U0 e_x + omega x r),  a_body = v_lin_dot + omega_dot x r   [13]
+
+d = x over the end view (surge, dF_yz), d = y over the side view (sway, dF_xz), d = z over
+the plan view (heave, dF_xy). The seed's inertia element rho (column length) (a_W - a) dA
+is integrated along each column, i.e. over the volume (exactly the seed's element where a_W
+is uniform along the column, and it keeps each point's own phase along the 5.3 m surge
+columns). The drag element takes the column-mean relative velocity. Moments about the
+origin (centre of buoyancy, mid-length): K = y dFz - z dFy, M = z dFx - x dFz,
+N = x dFy - y dFx, or the seed's arms (MomentArms.SEED).
+
+The wave kinematics of each hull point r = (x, y, z) are those of the sea [6]-[7] at the
+earth position of that point: phase th_i = w_i t - k_i (X0 + x cos g + y sin g) + eps_i and
+attenuation exp(-k_i (d + z)), where X0 = n cos(beta) + e sin(beta) is the vehicle's
+position along the wave direction beta, g = beta - psi0 the encounter angle and d the
+depth of the origin. Since cos(al_i - k_i xi) = cos(al_i) cos(k_i xi) + sin(al_i) sin(k_i xi),
+every integral is a fixed linear map of the 2N numbers e^{-k_i d} (cos al_i, sin al_i),
+al_i = w_i t - k_i X0 + eps_i: the maps are built once here, so that a call costs one
+exp and one cos over 2N values and three small matrix-vector products.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from .hull import ColumnQuadrature, HullGeometry, View, column_quadrature, volume_quadrature
+from .params import MomentArms, PhaseReference, WaveInputError, WaveParamError, WaveParams
+from .sea import LongCrestedSea, encounter_frequency, sea_from_params
+
+__all__ = ["HullWaveLoads", "WrenchParts"]
+
+
+@dataclass(frozen=True, eq=False)
+class WrenchParts:
+    """The wave wrench split into its parts, each (6,) [X Y Z K M N] body FRD (N, N m).
+
+    Attributes:
+        drag: drag part [11] on the relative velocity.
+        inertia_wave: inertia part of the fluid acceleration, C_M rho int a_W dV [12].
+        inertia_body: inertia part of the body's acceleration, -C_M rho int a_body dV [12], [13]
+            (zero when ``relative_acceleration`` is False).
+    """
+
+    drag: NDArray[np.float64]
+    inertia_wave: NDArray[np.float64]
+    inertia_body: NDArray[np.float64]
+
+    @property
+    def inertia(self) -> NDArray[np.float64]:
+        """Inertia part on the relative acceleration, inertia_wave + inertia_body (6,)."""
+        return self.inertia_wave + self.inertia_body
+
+    @property
+    def total(self) -> NDArray[np.float64]:
+        """The wrench, (inertia_wave + drag) + inertia_body (6,); equals ``wrench()``."""
+        return (self.inertia_wave + self.drag) + self.inertia_body
+
+
+def _skew(r: NDArray[np.float64]) -> NDArray[np.float64]:
+    """(P, 3, 3) matrices S with S @ f = r x f for (P, 3) points r."""
+    x, y, z = r[:, 0], r[:, 1], r[:, 2]
+    o = np.zeros_like(x)
+    return np.stack([np.stack([o, -z, y], -1), np.stack([z, o, -x], -1),
+                     np.stack([-y, x, o], -1)], axis=1)
+
+
+def _wrench_map(r: NDArray[np.float64], arms: MomentArms) -> NDArray[np.float64]:
+    """(P, 6, 3) maps from a point force (Fx, Fy, Fz) at r to [X Y Z K M N] about the origin."""
+    T = np.zeros((r.shape[0], 6, 3))
+    T[:, 0, 0] = T[:, 1, 1] = T[:, 2, 2] = 1.0
+    if arms is MomentArms.CROSS_PRODUCT:
+        T[:, 3:, :] = _skew(r)  # K = y Fz - z Fy, M = z Fx - x Fz, N = x Fy - y Fx
+    else:  # the seed's dM_x = y dF_xy, dM_y = x dF_xy (FRD: -x Fz), dM_z = x dF_xz
+        T[:, 3, 2] = r[:, 1]
+        T[:, 4, 2] = -r[:, 0]
+        T[:, 5, 1] = r[:, 0]
+    return T
+
+
+def _body_map(r: NDArray[np.float64]) -> NDArray[np.float64]:
+    """(P, 3, 6) maps J with J @ nu = v_lin + omega x r at points r [13] (generalised)."""
+    J = np.zeros((r.shape[0], 3, 6))
+    J[:, 0, 0] = J[:, 1, 1] = J[:, 2, 2] = 1.0
+    J[:, :, 3:] = -_skew(r)  # omega x r = -r x omega
+    return J
+
+
+def _sinhc(u: NDArray[np.float64]) -> NDArray[np.float64]:
+    """sinh(u)/u, 1 at u = 0."""
+    out = np.ones_like(u)
+    big = np.abs(u) > 1e-4
+    out[big] = np.sinh(u[big]) / u[big]
+    small = ~big
+    out[small] = 1.0 + u[small] ** 2 / 6.0
+    return out
+
+
+class HullWaveLoads:
+    """Wave wrench on the simplified NPS AUV II hull (seed [4]-[13]).
+
+    Build once per run; :meth:`wrench` is then cheap (tens of microseconds at N = 100) and
+    deterministic (same inputs, bit-identical output). Linear theory: the hull grid keeps
+    the nominal orientation (roll = pitch = 0, heading psi0 = ``params.heading_deg``); the
+    vehicle's actual north/east position (or the nominal track) sets the wave phase and its
+    actual depth the attenuation.
+
+    Args:
+        params: sea state, hull and options; validated here.
+        dt: the period at which the caller evaluates the wrench (s); the highest encounter
+            frequency must be below the Nyquist frequency pi/dt.
+        sea: optional explicit sea (e.g. one regular component for tests); default the
+            irregular ITTC sea of ``params``. Its direction is the earth-frame travel
+            direction beta; the encounter angle used for the hull is beta - psi0.
+
+    Raises:
+        WaveParamError: a parameter, or dt, is out of range.
+    """
+
+    def __init__(self, params: WaveParams, dt: float, *, sea: LongCrestedSea | None = None) -> None:
+        params.validate()
+        if not (isinstance(dt, (int, float)) and math.isfinite(dt) and 0.0 < dt <= 10.0):
+            raise WaveParamError(f"dt = {dt!r} s is out of range: must be > 0 and <= 10 s")
+        self.params = params
+        self.dt = float(dt)
+        self.sea = sea if sea is not None else sea_from_params(params)
+        self.geometry = HullGeometry(params.R, params.L, params.height)
+        sea_ = self.sea
+        beta = sea_.direction
+        gamma = beta - params.heading
+        self.encounter_angle = gamma  # gamma (rad) used for the hull phase
+        we = np.abs(encounter_frequency(sea_.omega, params.speed, gamma, sea_.g))
+        w_top = float(max(np.max(sea_.omega), np.max(we)))
+        if w_top * self.dt >= math.pi:
+            raise WaveParamError(
+                f"dt = {dt} s is out of range: must be < pi/{w_top:.4g} rad/s = "
+                f"{math.pi / w_top:.4g} s (Nyquist of the highest wave frequency)")
+
+        n = sea_.n_components
+        w, amp, k, eps = sea_.omega, sea_.amplitude, sea_.k, sea_.phase
+        cg, sg = math.cos(gamma), math.sin(gamma)
+        rho = params.rho
+        cm = rho * np.array([params.C_M_axial, params.C_M, params.C_M])  # rho C_M per axis
+        cd = 0.5 * rho * np.array([params.C_D_axial, params.C_D, params.C_D])  # rho C_D/2
+        geom = self.geometry
+
+        # ---- inertia [12]: volume integrals of the acceleration, per component
+        kmax = float(np.max(k))
+        nx = max(16, math.ceil(kmax * geom.a) + 12)
+        rmax = max(geom.R, geom.c)
+        nr = max(8, math.ceil(kmax * rmax) + 6)
+        nphi = max(16, 2 * math.ceil(kmax * rmax) + 12)
+        rv, wv = volume_quadrature(geom, nx, nr, nphi)
+        xi = rv[:, 0] * cg + rv[:, 1] * sg
+        att = np.exp(-k[:, None] * rv[None, :, 2]) * wv[None, :]  # (N, P) e^{-k z} dV
+        Cc = att * np.cos(k[:, None] * xi[None, :])
+        Cs = att * np.sin(k[:, None] * xi[None, :])
+        aw2 = (amp * w * w)[:, None]
+        # a_x = -A w^2 cg sin(th), a_y = -A w^2 sg sin(th), a_z = A w^2 cos(th), with
+        # cos(th) = c Cc + s Cs and sin(th) = s Cc - c Cs: coefficients of c and of s
+        acc_c = np.stack([aw2 * cg * Cs, aw2 * sg * Cs, aw2 * Cc])  # (3, N, P)
+        acc_s = np.stack([-aw2 * cg * Cc, -aw2 * sg * Cc, aw2 * Cs])
+        Tv = _wrench_map(rv, params.moment_arms) * cm[None, None, :]  # (P, 6, 3)
+        G = np.concatenate([np.einsum("pkd,dnp->kn", Tv, acc_c),
+                            np.einsum("pkd,dnp->kn", Tv, acc_s)], axis=1)  # (6, 2N)
+        self._A_body: NDArray[np.float64] = np.einsum(
+            "p,pkd,pdl->kl", wv, Tv, _body_map(rv))  # (6, 6)
+
+        # ---- drag [11]: column-mean relative velocity at the columns of each view
+        rows, bmaps, tcols = [], [], []
+        self.columns: tuple[ColumnQuadrature, ...] = tuple(
+            column_quadrature(geom, view, params.n_axial, params.n_transverse, params.n_azimuth)
+            for view in (View.END, View.SIDE, View.PLAN))
+        aw = (amp * w)[:, None]
+        for cq in self.columns:
+            r = cq.centres
+            d = cq.axis
+            xi_c = r[:, 0] * cg + r[:, 1] * sg
+            kl = k[:, None] * cq.half_length[None, :]
+            if cq.view is View.PLAN:
+                mean = _sinhc(kl)  # mean of e^{-k s} over the column along z
+            elif cq.view is View.SIDE:
+                mean = np.sinc(kl * sg / math.pi)  # mean of the phase over y
+            else:
+                mean = np.sinc(kl * cg / math.pi)  # mean of the phase over x
+            fac = np.exp(-k[:, None] * r[None, :, 2]) * mean
+            Vc = fac * np.cos(k[:, None] * xi_c[None, :])
+            Vs = fac * np.sin(k[:, None] * xi_c[None, :])
+            # u_x = A w cg cos(th), u_y = A w sg cos(th), w_z = A w sin(th)
+            if d == 0:
+                vc, vs = aw * cg * Vc, aw * cg * Vs
+            elif d == 1:
+                vc, vs = aw * sg * Vc, aw * sg * Vs
+            else:
+                vc, vs = -aw * Vs, aw * Vc
+            rows.append(np.concatenate([vc.T, vs.T], axis=1))  # (P, 2N)
+            bmaps.append(_body_map(r)[:, d, :])  # (P, 6)
+            tcols.append(_wrench_map(r, params.moment_arms)[:, :, d].T * (cd[d] * cq.area))
+        self.n_points = int(sum(cq.area.size for cq in self.columns))
+        P = self.n_points
+        D = np.concatenate(rows, axis=0)  # (P, 2N) column-mean wave velocity
+        B = np.concatenate(bmaps, axis=0)  # (P, 6) body velocity at the columns
+        A_body = self._A_body
+        if not params.relative_velocity:
+            B = np.zeros_like(B)
+        if not params.relative_acceleration:
+            A_body = np.zeros_like(A_body)
+        self._G, self._D, self._B, self._A = G, D, B, A_body
+        # fused map of x = [e^{-kd} cos al (N) | e^{-kd} sin al (N) | nu (6) | nu_dot (6)]:
+        # y[:6] = G cs - A nu_dot (inertia), y[6:] = D cs - B nu (relative velocity, less U0)
+        W = np.zeros((6 + P, 2 * n + 12))
+        W[:6, :2 * n] = G
+        W[:6, 2 * n + 6:] = -A_body
+        W[6:, :2 * n] = D
+        W[6:, 2 * n:2 * n + 6] = -B
+        self._W = np.ascontiguousarray(W)
+        self._b0 = params.speed * B[:, 0]  # the steady surge U0 is not relative motion
+        self._T = np.ascontiguousarray(np.concatenate(tcols, axis=1))  # (6, P)
+
+        # ---- per-call phase map: [w | w] t - [k | k] X0 + [eps | eps - pi/2], so that
+        # cos() of it gives [cos al | sin al]
+        self._n = n
+        self._M3 = np.ascontiguousarray(
+            np.stack([np.concatenate([w, w]), -np.concatenate([k, k]),
+                      np.concatenate([eps, eps - 0.5 * math.pi])], axis=1))  # (2N, 3)
+        self._mk2 = -np.concatenate([k, k])
+        self._cb, self._sb = math.cos(beta), math.sin(beta)
+        self._odometry = params.phase_reference is PhaseReference.ODOMETRY
+        self._track_rate = params.speed * math.cos(gamma)  # dX0/dt on the nominal track (m/s)
+
+    # ------------------------------------------------------------------ properties
+    @property
+    def volume(self) -> float:
+        """Displaced volume of the hull (m^3), analytic."""
+        return self.geometry.volume
+
+    @property
+    def added_inertia(self) -> NDArray[np.float64]:
+        """(6, 6) A with inertia_body = -A nu_dot, rho int T diag(C_M) J dV (kg, kg m, kg m^2).
+
+        Computed whatever ``relative_acceleration`` says (which only switches its use).
+        """
+        return self._A_body.copy()
+
+    # ------------------------------------------------------------------ evaluation
+    def _x(self, t: float, eta: ArrayLike, nu: ArrayLike, nu_dot: ArrayLike) -> NDArray[np.float64]:
+        """(2N + 12,) [e^{-k d} cos al | e^{-k d} sin al | nu | nu_dot], al = w t - k X0 + eps."""
+        if self._odometry:
+            X0 = eta[0] * self._cb + eta[1] * self._sb  # type: ignore[index]
+        else:
+            X0 = self._track_rate * t
+        n2 = 2 * self._n
+        x = np.empty(n2 + 12)
+        c = x[:n2]
+        np.dot(self._M3, (t, X0, 1.0), out=c)
+        np.cos(c, out=c)
+        c *= np.exp(self._mk2 * eta[2])  # type: ignore[index]
+        x[n2:n2 + 6] = nu
+        x[n2 + 6:] = nu_dot
+        return x
+
+    def wrench(
+        self, t: float, eta: ArrayLike, nu: ArrayLike, nu_dot: ArrayLike
+    ) -> NDArray[np.float64]:
+        """Wave wrench tau = [X Y Z K M N] (N, N m), body FRD about the origin.
+
+        Args:
+            t: time (s).
+            eta: (6,) [n e d phi theta psi] NED position (m) and Euler angles (rad); only
+                n, e (phase, ODOMETRY) and d (depth of the origin, > R) are used.
+            nu: (6,) [u v w p q r] body FRD velocities (m/s, rad/s); u includes the steady
+                U0, which is removed from the relative velocity.
+            nu_dot: (6,) body accelerations (m/s^2, rad/s^2), e.g. a backward difference.
+
+        Returns:
+            (6,) float64, a new array. Same inputs give bit-identical output.
+        """
+        y = self._W @ self._x(t, eta, nu, nu_dot)
+        v = y[6:]
+        v += self._b0
+        return y[:6] + self._T @ (v * np.abs(v))
+
+    def wrench_parts(
+        self, t: float, eta: ArrayLike, nu: ArrayLike, nu_dot: ArrayLike
+    ) -> WrenchParts:
+        """The wrench of :meth:`wrench` split into drag, wave inertia and body inertia.
+
+        Same arguments as :meth:`wrench`; ``total`` equals it to rounding (~1e-15 relative).
+        """
+        x = self._x(t, eta, nu, nu_dot)
+        n2 = 2 * self._n
+        cs = x[:n2]
+        v = self._D @ cs - self._B @ x[n2:n2 + 6] + self._b0
+        return WrenchParts(drag=self._T @ (v * np.abs(v)), inertia_wave=self._G @ cs,
+                           inertia_body=-(self._A @ x[n2 + 6:]))
+
+    def column_velocity(self, t: float, eta: ArrayLike) -> NDArray[np.float64]:
+        """(P,) column-mean wave velocity along each drag column's axis (m/s), END, SIDE, PLAN."""
+        x = self._x(t, eta, np.zeros(6), np.zeros(6))
+        return self._D @ x[:2 * self._n]
+
+    def elevation(self, t: ArrayLike, x: ArrayLike, y: ArrayLike) -> NDArray[np.float64]:
+        """Surface elevation zeta (m, up) [6] at earth north x, east y (m) and time t (s)."""
+        return self.sea.elevation(t, x, y)
+
+    def acceleration_estimate(self, nu: ArrayLike, nu_prev: ArrayLike) -> NDArray[np.float64]:
+        """Backward difference (nu - nu_prev)/dt (6,), as conventions.md step 2 asks."""
+        return (np.asarray(nu, dtype=np.float64) - np.asarray(nu_prev, dtype=np.float64)) / self.dt
+
+    @staticmethod
+    def check_state(eta: ArrayLike, nu: ArrayLike, nu_dot: ArrayLike) -> None:
+        """Raise WaveInputError unless eta, nu, nu_dot are finite (6,) arrays.
+
+        For the node and engine edges; :meth:`wrench` itself does not check (cost).
+        """
+        for name, value in (("eta", eta), ("nu", nu), ("nu_dot", nu_dot)):
+            a = np.asarray(value, dtype=np.float64)
+            if a.shape != (6,) or not np.all(np.isfinite(a)):
+                raise WaveInputError(f"{name} = {a!r} is not usable: must be 6 finite numbers")
