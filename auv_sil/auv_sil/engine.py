@@ -1,0 +1,130 @@
+"""In-process engine: the wave, plant and controller cores coupled without DDS.
+
+The loop is the step order of ``docs/conventions.md``, the same one the node graph runs:
+
+1. the plant's state at t_k (what the plant node publishes);
+2. the wave wrench W_k from t_k, the odometry and the backward-difference acceleration
+   (``auv_waves.motion.BackwardDifference``), as the wave node computes it;
+3. the controller's command u_k from the IMU attitude and rates and the fin state at t_k,
+   and in feedforward mode the wave wrench W_{k-1} (one period of delay);
+4. the plant integrates t_k -> t_{k+1} with u_k and W_k held.
+
+The controller sees the attitude after the same Euler -> REP-103 quaternion -> Euler round
+trip that the IMU message imposes in the graph, so that the engine and the graph compute
+bit-identical trajectories.
+"""
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+from numpy.typing import NDArray
+
+from auv_controller.controller import IntegratedController
+from auv_plant.frames import euler_ned_to_quaternion_enu, quaternion_enu_to_euler_ned
+from auv_plant.model import Plant
+from auv_waves.loads import HullWaveLoads
+from auv_waves.motion import BackwardDifference
+
+from auv_sil.scenario import Scenario, core_params
+from auv_sil.stats import RunStats, run_stats
+
+__all__ = ['Cores', 'build_cores', 'imu_attitude', 'RunRecord', 'RunResult', 'run']
+
+
+@dataclass
+class Cores:
+    """The three cores of one run, built from a scenario (as the nodes build them)."""
+
+    plant: Plant
+    waves: HullWaveLoads
+    controller: IntegratedController
+    motion: BackwardDifference
+
+
+def build_cores(s: Scenario) -> Cores:
+    """Build the cores for scenario ``s``; the plant starts at the scenario's depth and angles."""
+    p = core_params(s)
+    plant = Plant(p.plant, eta0=[0.0, 0.0, s.depth_m, math.radians(s.initial_roll_deg),
+                                 math.radians(s.initial_pitch_deg), 0.0])
+    waves = HullWaveLoads(p.waves, s.control_period)
+    controller = IntegratedController(p.controller, p.plant.vehicle, p.plant.fins)
+    return Cores(plant=plant, waves=waves, controller=controller,
+                 motion=BackwardDifference(s.control_period))
+
+
+def imu_attitude(phi: float, theta: float, psi: float) -> tuple[float, float, float]:
+    """The attitude a controller reads back from the IMU's REP-103 quaternion (rad, NED/FRD)."""
+    return quaternion_enu_to_euler_ned(euler_ned_to_quaternion_enu(phi, theta, psi))
+
+
+@dataclass
+class RunRecord:
+    """Time series of one run, one row per control step k (at t_k, before the step)."""
+
+    t: NDArray[np.float64]  # (n,) s
+    phi: NDArray[np.float64]  # (n,) roll, rad (FRD)
+    theta: NDArray[np.float64]  # (n,) pitch, rad (FRD)
+    wave_roll_moment: NDArray[np.float64]  # (n,) K of W_k, N m (FRD)
+    wave_pitch_moment: NDArray[np.float64]  # (n,) M of W_k, N m (FRD)
+    fin_angle: NDArray[np.float64]  # (n, 4) rad
+    fin_rate: NDArray[np.float64]  # (n, 4) rad/s
+    rate_cmd: NDArray[np.float64]  # (n, 4) rad/s
+
+
+@dataclass
+class RunResult:
+    """What one in-process run produced."""
+
+    scenario: Scenario
+    stats: RunStats
+    record: RunRecord | None
+    wall_s: float
+    steps: int
+    extra: dict[str, float] = field(default_factory=dict)
+
+    @property
+    def us_per_step(self) -> float:
+        """Wall-clock microseconds per control step (all cores)."""
+        return 1e6 * self.wall_s / max(self.steps, 1)
+
+
+def run(s: Scenario, *, record: bool = False) -> RunResult:
+    """Run scenario ``s`` in-process; return statistics (and the time series if ``record``)."""
+    s.validate()
+    cores = build_cores(s)
+    plant, waves, controller, motion = cores.plant, cores.waves, cores.controller, cores.motion
+    n, tc = s.n_steps, s.control_period
+    phi_log = np.empty(n)
+    theta_log = np.empty(n)
+    if record:
+        k_log, m_log = np.empty(n), np.empty(n)
+        a_log, w_log, c_log = np.empty((n, 4)), np.empty((n, 4)), np.empty((n, 4))
+    wave_prev = [0.0] * 6
+    t0 = time.perf_counter()
+    for k in range(n):
+        t = k * tc
+        eta = plant.eta
+        nu = plant.nu
+        alpha = plant.alpha
+        omega = plant.omega
+        phi_log[k] = eta[3]
+        theta_log[k] = eta[4]
+        wave = waves.wrench(t, eta, nu, motion.update(nu))
+        phi, theta, _ = imu_attitude(eta[3], eta[4], eta[5])
+        out = controller.step(t, phi, theta, nu[3], nu[4], nu[5], alpha, omega, wave_prev)
+        plant.step(out.omega_cmd, wave, tc)
+        if record:
+            k_log[k], m_log[k] = wave[3], wave[4]
+            a_log[k], w_log[k], c_log[k] = alpha, omega, out.omega_cmd
+        wave_prev = wave
+    wall = time.perf_counter() - t0
+    t_axis = np.arange(n) * tc
+    stats = run_stats(t_axis, phi_log, theta_log, s.transient_s)
+    rec = None
+    if record:
+        rec = RunRecord(t=t_axis, phi=phi_log, theta=theta_log, wave_roll_moment=k_log,
+                        wave_pitch_moment=m_log, fin_angle=a_log, fin_rate=w_log, rate_cmd=c_log)
+    return RunResult(scenario=s, stats=stats, record=rec, wall_s=wall, steps=n)
