@@ -1,0 +1,279 @@
+"""Controller node: the integrated roll/pitch sliding-mode controller on ROS topics.
+
+Inputs: ``/auv/imu`` (attitude and body rates), ``/auv/fins/state`` (fin angles and rates),
+and in the paper's feedforward mode ``/waves/wrench``. Outputs: ``/auv/fins/cmd`` and
+``/controller/state``, stamped with the sample time.
+
+Two triggers (parameter ``trigger``):
+
+- ``sample`` (SIL): one control step per IMU sample t_k, computed as soon as the fin state
+  of t_k (and, in feedforward mode, the wave wrench of t_{k-1}) is held. No lockstep
+  knowledge: it simply answers each sample, so the plant's lockstep is what paces it.
+- ``timer`` (a real vehicle): a timer at ``control_rate_hz`` on the node clock (wall time
+  with ``use_sim_time: false``) uses the latest samples.
+
+Input faults: a non-finite or stale (older than ``input_timeout_s``) IMU sample or fin
+state, or in feedforward mode a stale wave wrench, makes the node command the safe state
+(every fin back to neutral within ``safe_rate_deg_s``) and set ``input_fault`` in
+``/controller/state``; it logs once per fault episode and says when it recovers.
+Run alone: ``tools/ros2run auv_controller controller_node --ros-args --params-file
+auv_controller/config/controller.yaml``.
+"""
+from __future__ import annotations
+
+import math
+import sys
+
+import rclpy
+from auv_plant.fins import FinParams
+from auv_plant.frames import quaternion_enu_to_euler_ned
+from auv_plant.params import VehicleParams
+from auv_plant.rosio import (QOS_LOCKSTEP, TOPICS, LeanSpinner, ParamError, declare, ns_to_stamp,
+                             parse_counts, run_node, stamp_to_ns, wait_for_matches)
+from auv_stab_msgs.msg import ControllerState, FinRateCommand
+from geometry_msgs.msg import WrenchStamped
+from rclpy.node import Node
+from sensor_msgs.msg import Imu, JointState
+
+from auv_controller.allocation import safe_command
+from auv_controller.controller import IntegratedController
+from auv_controller.params import ControllerError, ControllerParams, ControlMode, Disturbance
+
+__all__ = ['ControllerNode', 'main']
+
+_FAULT_TEXT = {
+    ControllerState.FAULT_NONFINITE_IMU: 'IMU sample is NaN or infinite',
+    ControllerState.FAULT_NONFINITE_FINS: 'fin state is NaN or infinite',
+    ControllerState.FAULT_STALE_IMU: 'no IMU sample within input_timeout_s',
+    ControllerState.FAULT_STALE_FINS: 'no fin state within input_timeout_s',
+    ControllerState.FAULT_STALE_WAVES: 'no wave wrench within input_timeout_s (feedforward mode)',
+}
+
+
+def _finite(values) -> bool:
+    return all(-math.inf < v < math.inf for v in values)
+
+
+class ControllerNode:
+    """Thin adapter: IMU/JointState/Wrench (REP-103) -> core (FRD) -> FinRateCommand."""
+
+    def __init__(self) -> None:
+        node = Node('controller')
+        self.node = node
+        d = lambda *a, **k: declare(node, *a, **k)  # noqa: E731
+        mode = d('mode', 'integrated', 'controller mode', choices=[m.name.lower() for m in ControlMode])
+        dist = d('disturbance', 'feedforward', 'wave knowledge: feedforward of /waves/wrench, or none',
+                 choices=[m.name.lower() for m in Disturbance])
+        rate = d('control_rate_hz', 1000.0, 'control rate 1/T (sample period of [49])', unit='Hz',
+                 low=0.1, high=1000.0)
+        self.trigger = d('trigger', 'sample', 'sample: one step per IMU sample (SIL); timer: own rate',
+                         choices=['sample', 'timer'])
+        self.input_timeout = d('input_timeout_s', 0.5, 'inputs older than this are faults', unit='s',
+                               low=1e-4, high=3600.0)
+        self.safe_rate = math.radians(d('safe_rate_deg_s', 60.0, 'fin rate limit of the safe state',
+                                        unit='deg/s', low=0.1, high=5000.0))
+        self.startup_timeout = d('startup_timeout_s', 30.0, 'wait for readers before the first command',
+                                 unit='s', low=0.0, high=3600.0)
+        self.required = parse_counts(d('required_subscribers', [''],
+                                       'TOPIC=COUNT readers to wait for before the first command'),
+                                     'required_subscribers')
+        gains = {}
+        base = ControllerParams()
+        for name, unit, low, high in (('eps1', '(rad/s^2)/(rad/s)^beta', 0.0, 1e3), ('alpha1', '1/s', 0.0, 1e3),
+                                      ('beta1', '-', 0.0, 10.0), ('k1', '1/s', 0.0, 1e3),
+                                      ('C_roll', '1/s', 0.0, 1e3), ('eps2', '(rad/s^2)/(rad/s)^beta', 0.0, 1e3),
+                                      ('alpha2', '1/s', 0.0, 1e3), ('beta2', '-', 0.0, 10.0),
+                                      ('k2', '1/s', 0.0, 1e3), ('C_pitch', '1/s', 0.0, 1e3),
+                                      ('k_prime', '-', 0.0, 1e3), ('eta', '-', 0.0, 1e6),
+                                      ('cos_floor', '-', 1e-6, 1.0)):
+            gains[name] = d(f'gains.{name}', float(getattr(base, name)), f'Table I / model.md: {name}',
+                            unit=unit, low=low, high=high)
+        gains['adapt_eps'] = d('gains.adapt_eps', True, 'tune eps1, eps2 by the adaptive neuron [30-33]')
+        speed = d('speed', 1.832, 'surge speed U0 the inversion [40], [47] assumes', unit='m/s',
+                  low=0.0, high=10.0)
+        try:
+            self.params = ControllerParams(mode=ControlMode[mode.upper()], disturbance=Disturbance[dist.upper()],
+                                           T=1.0 / rate, **gains).validate()
+            self.core = IntegratedController(self.params, VehicleParams(U0=speed), FinParams())
+        except (ControllerError, ValueError) as err:
+            raise ParamError(str(err)) from err
+        self.tc_ns = int(round(1e9 / rate))
+        self.feedforward = self.params.disturbance is Disturbance.FEEDFORWARD
+        qos = QOS_LOCKSTEP
+        self.pub_cmd = node.create_publisher(FinRateCommand, TOPICS['fins_cmd'], qos)
+        self.pub_state = node.create_publisher(ControllerState, TOPICS['controller_state'], qos)
+        node.create_subscription(Imu, TOPICS['imu'], self._on_imu, qos)
+        node.create_subscription(JointState, TOPICS['fins_state'], self._on_fins, qos)
+        node.create_subscription(WrenchStamped, TOPICS['wrench'], self._on_wrench, qos)
+        self.spinner = LeanSpinner(node)
+        self._imu: dict[int, tuple[float, ...]] = {}
+        self._fins: dict[int, tuple[list[float], list[float]]] = {}
+        self._wrench: dict[int, list[float]] = {}
+        self._latest_wrench: tuple[int, list[float]] | None = None
+        self._t_first: int | None = None
+        self._fault = ControllerState.FAULT_NONE
+        self._matched = not self.required
+        self.m_cmd, self.m_state = FinRateCommand(), ControllerState()
+        self.m_cmd.header.frame_id = self.m_state.header.frame_id = 'base_link'
+        self.m_state.mode = self.params.mode.value
+        self.m_state.disturbance = self.params.disturbance.value
+        self.steps = 0
+
+    # ------------------------------------------------------------------ inputs
+    def _on_imu(self, msg: Imu) -> None:
+        o, w = msg.orientation, msg.angular_velocity
+        quat = (o.x, o.y, o.z, o.w)
+        if _finite(quat) and any(quat):
+            phi, theta, _ = quaternion_enu_to_euler_ned(quat)
+        else:
+            phi = theta = math.nan
+        sample = (phi, theta, w.x, -w.y, -w.z)  # FLU -> FRD rates
+        t_ns = stamp_to_ns(msg.header.stamp)
+        self._imu[t_ns] = sample
+        if self.trigger == 'sample':
+            self._try_step(t_ns)
+
+    def _on_fins(self, msg: JointState) -> None:
+        t_ns = stamp_to_ns(msg.header.stamp)
+        pos, vel = list(msg.position), list(msg.velocity)
+        if len(pos) != 4 or len(vel) != 4:
+            pos, vel = [math.nan] * 4, [math.nan] * 4
+        self._fins[t_ns] = (pos, vel)
+        if self.trigger == 'sample':
+            self._try_step(t_ns)
+
+    def _on_wrench(self, msg: WrenchStamped) -> None:
+        f, m = msg.wrench.force, msg.wrench.torque
+        t_ns = stamp_to_ns(msg.header.stamp)
+        w = [f.x, -f.y, -f.z, m.x, -m.y, -m.z]  # FLU -> FRD
+        self._latest_wrench = (t_ns, w)
+        if self.feedforward and self.trigger == 'sample':
+            self._wrench[t_ns] = w
+            self._try_step(t_ns + self.tc_ns)
+
+    # ------------------------------------------------------------------ stepping
+    def _try_step(self, t_ns: int) -> None:
+        """Sample trigger: step for t_ns once the IMU, fin state (and wrench of t_ns - Tc) are held."""
+        if t_ns not in self._imu or t_ns not in self._fins:
+            return
+        if self._t_first is None:
+            self._t_first = t_ns
+        wrench = None
+        if self.feedforward:
+            prev = t_ns - self.tc_ns
+            if t_ns > self._t_first:
+                wrench = self._wrench.get(prev)
+                if wrench is None:
+                    return  # W_{k-1} still in flight
+        imu = self._imu.pop(t_ns)
+        fins = self._fins.pop(t_ns)
+        for box in (self._imu, self._fins, self._wrench):  # drop anything older than this step
+            for key in [k for k in box if k < t_ns - self.tc_ns]:
+                del box[key]
+        self._step(t_ns, imu, fins, wrench, fault=self._check(imu, fins))
+
+    def _check(self, imu, fins) -> int:
+        if not _finite(imu):
+            return ControllerState.FAULT_NONFINITE_IMU
+        if not (_finite(fins[0]) and _finite(fins[1])):
+            return ControllerState.FAULT_NONFINITE_FINS
+        return ControllerState.FAULT_NONE
+
+    def _step(self, t_ns: int, imu, fins, wrench, *, fault: int) -> None:
+        if not self._matched:
+            wait_for_matches(self.node, {TOPICS['fins_cmd']: self.pub_cmd,
+                                         TOPICS['controller_state']: self.pub_state},
+                             self.required, {}, {}, self.startup_timeout)
+            self._matched = True
+        alpha, omega = fins
+        st = self.m_state
+        if fault == ControllerState.FAULT_NONE:
+            phi, theta, p, q, r = imu
+            # t = k T, computed as the engine computes it (bit-identical fading factor)
+            t = ((t_ns - self._t_first) // self.tc_ns) * self.params.T if self.trigger == 'sample' \
+                else (t_ns - self._t_first) * 1e-9
+            try:
+                out = self.core.step(t, phi, theta, p, q, r, alpha, omega, wrench)
+            except ControllerError:
+                fault = ControllerState.FAULT_NONFINITE_IMU
+        if fault == ControllerState.FAULT_NONE:
+            rates = out.omega_cmd
+            st.sliding_surface_roll, st.sliding_surface_pitch = out.s1, out.s2
+            st.reaching_gain_roll, st.reaching_gain_pitch = out.eps1, out.eps2
+            st.righting_moment_roll, st.righting_moment_pitch = out.M_roll_des, out.M_pitch_des
+            st.saturated = bool(out.saturated)
+        else:
+            safe_alpha = [a if -math.inf < a < math.inf else 0.0 for a in alpha]
+            safe_omega = [w if -math.inf < w < math.inf else 0.0 for w in omega]
+            rates = safe_command(safe_alpha, safe_omega, self.safe_rate, self.params.T)
+            st.righting_moment_roll = st.righting_moment_pitch = 0.0
+            st.saturated = False
+        self._report_fault(fault)
+        st.input_fault = fault != ControllerState.FAULT_NONE
+        st.fault = fault
+        cmd = self.m_cmd
+        ns_to_stamp(t_ns, cmd.header.stamp)
+        cmd.rate = list(rates)
+        st.header.stamp = cmd.header.stamp
+        self.pub_cmd.publish(cmd)
+        self.pub_state.publish(st)
+        self.steps += 1
+
+    def _report_fault(self, fault: int) -> None:
+        if fault == self._fault:
+            return
+        log = self.node.get_logger()
+        if fault != ControllerState.FAULT_NONE:
+            log.error(f'input fault: {_FAULT_TEXT[fault]}; commanding the fins back to neutral')
+        else:
+            log.info(f'inputs good again after "{_FAULT_TEXT[self._fault]}"; control resumed')
+        self._fault = fault
+
+    # ------------------------------------------------------------------ timer trigger
+    def _on_timer(self) -> None:
+        now = self.node.get_clock().now().nanoseconds
+        if self._t_first is None:
+            self._t_first = now
+        imu_t = max(self._imu) if self._imu else None
+        fin_t = max(self._fins) if self._fins else None
+        timeout_ns = int(self.input_timeout * 1e9)
+        fault = ControllerState.FAULT_NONE
+        imu = self._imu[imu_t] if imu_t is not None else (math.nan,) * 5
+        fins = self._fins[fin_t] if fin_t is not None else ([0.0] * 4, [0.0] * 4)
+        if imu_t is None or now - imu_t > timeout_ns:
+            fault = ControllerState.FAULT_STALE_IMU
+        elif fin_t is None or now - fin_t > timeout_ns:
+            fault = ControllerState.FAULT_STALE_FINS
+        wrench = None
+        if self.feedforward:
+            if self._latest_wrench is None or now - self._latest_wrench[0] > timeout_ns:
+                fault = fault or ControllerState.FAULT_STALE_WAVES
+            else:
+                wrench = self._latest_wrench[1]
+        if fault == ControllerState.FAULT_NONE:
+            fault = self._check(imu, fins)
+        for box, keep in ((self._imu, imu_t), (self._fins, fin_t)):
+            for key in [k for k in box if k != keep]:
+                del box[key]
+        self._step(now, imu, fins, wrench, fault=fault)
+
+    def run(self) -> int:
+        """Sample trigger: a lean loop over the subscriptions. Timer trigger: an executor."""
+        ctx = self.node.context
+        if self.trigger == 'sample':
+            spin = self.spinner.spin_once
+            while ctx.ok():
+                spin(0.5)
+            return 0
+        self.node.create_timer(self.params.T, self._on_timer)
+        rclpy.spin(self.node)
+        return 0
+
+
+def main(args: list[str] | None = None) -> int:
+    """Entry point (``ros2 run auv_controller controller_node``)."""
+    return run_node(ControllerNode, args)
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,251 @@
+"""Plant node: integrates NPS AUV II and its fins, owns the simulated clock, runs the lockstep.
+
+Lockstep protocol (docs/conventions.md and docs/graph.md), per control period k:
+
+1. publish ``/auv/odom``, ``/auv/imu``, ``/auv/fins/state`` stamped t_k, then ``/clock`` = t_k;
+2. wait until it holds the ``/auv/fins/cmd`` and the ``/waves/wrench`` stamped t_k (each
+   node replies to the state of t_k; the controller's feedforward uses the wrench of
+   t_{k-1}, so no sequential hop is added);
+3. integrate t_k -> t_{k+1} with both held (``auv_plant.model.Plant.step``).
+
+A missing input within ``lockstep_timeout_s`` stops the run with one line naming it
+(``on_timeout: stop``), or holds the last one (``on_timeout: hold``). Before the first step
+the node waits, up to ``startup_timeout_s``, until every topic in
+``required_subscribers`` has that many matched readers and every input has a writer, so no
+message is published to nobody. Run alone: ``tools/ros2run auv_plant plant_node``.
+"""
+from __future__ import annotations
+
+import math
+import sys
+import time
+
+import rclpy
+from auv_stab_msgs.msg import FinRateCommand
+from geometry_msgs.msg import WrenchStamped
+from nav_msgs.msg import Odometry
+from rclpy.node import Node
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import Imu, JointState
+
+from auv_plant.actuator import ActuatorMode, ActuatorParams
+from auv_plant.fins import FinParams
+from auv_plant.frames import euler_ned_to_quaternion_enu
+from auv_plant.model import Plant, PlantParams
+from auv_plant.params import PlantError, VehicleParams
+from auv_plant.rosio import (FIN_NAMES, QOS_LOCKSTEP, TOPICS, LeanSpinner, ParamError, StartupError,
+                             declare, ns_to_stamp, parse_counts, run_node, stamp_to_ns, wait_for_matches)
+
+__all__ = ['PlantNode', 'main']
+
+
+class PlantNode:
+    """Thin adapter: ROS parameters -> PlantParams; Plant state -> messages; messages -> inputs."""
+
+    def __init__(self) -> None:
+        node = Node('plant')
+        self.node = node
+        d = lambda *a, **k: declare(node, *a, **k)  # noqa: E731
+        rate = d('control_rate_hz', 1000.0, 'lockstep / control rate 1/Tc', unit='Hz', low=0.1, high=1000.0)
+        h = d('plant_step_s', 0.001, 'fixed RK4 step h; 1/control_rate_hz must be a whole multiple',
+              unit='s', low=1e-5, high=0.1)
+        self.duration = d('duration_s', 10.0, 'simulated time to run, then exit (0: run until stopped)',
+                          unit='s', low=0.0, high=1.0e6)
+        depth = d('depth_m', 5.0, 'initial depth of the hull axis h_B', unit='m', low=0.0, high=1.0e4)
+        roll0 = d('initial_roll_deg', 0.0, 'initial roll angle (FRD, starboard down +)', unit='deg',
+                  low=-60.0, high=60.0)
+        pitch0 = d('initial_pitch_deg', 0.0, 'initial pitch angle (FRD, bow up +)', unit='deg',
+                   low=-60.0, high=60.0)
+        speed = d('speed', 1.832, 'surge speed U0 held constant [1]', unit='m/s', low=0.0, high=10.0)
+        mode = d('actuator.mode', 'limited', 'fin actuator model', choices=['ideal', 'limited'])
+        amax = d('actuator.angle_max_deg', 20.0, 'fin angle stop (MSS npsauv.m)', unit='deg', low=0.1, high=90.0)
+        wmax = d('actuator.rate_max_deg_s', 60.0, 'fin rate limit', unit='deg/s', low=0.1, high=5000.0)
+        accmax = d('actuator.accel_max_deg_s2', 600.0, 'fin acceleration limit', unit='deg/s^2',
+                   low=0.1, high=5.0e5)
+        self.lockstep_timeout = d('lockstep_timeout_s', 5.0, 'wait for a fin command / wave wrench',
+                                  unit='s', low=0.001, high=3600.0)
+        self.startup_timeout = d('startup_timeout_s', 30.0, 'wait for the graph before the first step',
+                                 unit='s', low=0.0, high=3600.0)
+        self.on_timeout = d('on_timeout', 'stop', 'what a missing lockstep input does',
+                            choices=['stop', 'hold'])
+        self.wait_waves = d('lockstep_waves', True, 'wait for /waves/wrench each step (false: zero wave load)')
+        self.wait_cmd = d('lockstep_controller', True, 'wait for /auv/fins/cmd each step (false: zero command)')
+        self.progress_s = d('progress_interval_s', 0.0, 'print a progress line every this much sim time '
+                            '(0: never)', unit='s', low=0.0, high=1.0e6)
+        required = d('required_subscribers', [''], 'TOPIC=COUNT readers to wait for before step 0')
+        self.required = parse_counts(required, 'required_subscribers')
+
+        ratio = 1.0 / (rate * h)
+        if abs(ratio - round(ratio)) > 1e-9 * ratio:
+            raise ParamError(f'parameter control_rate_hz = {rate:g} Hz does not divide into whole plant steps '
+                             f'of plant_step_s = {h:g} s; allowed: 1/(n * plant_step_s), n = 1, 2, ...')
+        self.tc = 1.0 / rate
+        self.tc_ns = int(round(1e9 / rate))
+        try:
+            params = PlantParams(vehicle=VehicleParams(U0=speed), fins=FinParams(),
+                                 actuator=ActuatorParams(mode=ActuatorMode(mode), angle_max=math.radians(amax),
+                                                         rate_max=math.radians(wmax),
+                                                         accel_max=math.radians(accmax)), h=h).validate()
+        except PlantError as err:
+            raise ParamError(str(err)) from err
+        self.plant = Plant(params, eta0=[0.0, 0.0, depth, math.radians(roll0), math.radians(pitch0), 0.0])
+        self.g = params.vehicle.g
+
+        qos = QOS_LOCKSTEP
+        self.pub_clock = node.create_publisher(Clock, TOPICS['clock'], qos)
+        self.pub_imu = node.create_publisher(Imu, TOPICS['imu'], qos)
+        self.pub_odom = node.create_publisher(Odometry, TOPICS['odom'], qos)
+        self.pub_fins = node.create_publisher(JointState, TOPICS['fins_state'], qos)
+        self._cmd: dict[int, list[float]] = {}
+        self._wrench: dict[int, list[float]] = {}
+        self.sub_cmd = node.create_subscription(FinRateCommand, TOPICS['fins_cmd'], self._on_cmd, qos)
+        self.sub_wrench = node.create_subscription(WrenchStamped, TOPICS['wrench'], self._on_wrench, qos)
+        self.spinner = LeanSpinner(node)
+        # Messages are built once and refilled every step.
+        self.m_clock, self.m_imu, self.m_odom, self.m_fins = Clock(), Imu(), Odometry(), JointState()
+        self.m_imu.header.frame_id = 'base_link'
+        self.m_odom.header.frame_id = 'world'
+        self.m_odom.child_frame_id = 'base_link'
+        self.m_fins.header.frame_id = 'base_link'
+        self.m_fins.name = list(FIN_NAMES)
+        self.m_fins.effort = [0.0] * 4
+
+    # ------------------------------------------------------------------ inputs
+    def _on_cmd(self, msg: FinRateCommand) -> None:
+        self._cmd[stamp_to_ns(msg.header.stamp)] = msg.rate.tolist()
+
+    def _on_wrench(self, msg: WrenchStamped) -> None:
+        f, m = msg.wrench.force, msg.wrench.torque
+        # body FLU (REP-103) -> FRD (the core's frame): y and z flip sign
+        self._wrench[stamp_to_ns(msg.header.stamp)] = [f.x, -f.y, -f.z, m.x, -m.y, -m.z]
+
+    # ------------------------------------------------------------------ outputs
+    def publish_state(self, t_ns: int) -> None:
+        """Publish odometry, IMU and fin state of the current plant state, then the clock."""
+        p = self.plant
+        x = p.state_list()
+        n, e, d, phi, theta, psi, u, v, w, pr, qr, rr = x[:12]
+        alpha, omega = x[12:16], x[16:20]
+        qx, qy, qz, qw = euler_ned_to_quaternion_enu(phi, theta, psi).tolist()
+        odom = self.m_odom
+        ns_to_stamp(t_ns, odom.header.stamp)
+        pos = odom.pose.pose.position
+        pos.x, pos.y, pos.z = e, n, -d  # NED -> ENU
+        ori = odom.pose.pose.orientation
+        ori.x, ori.y, ori.z, ori.w = qx, qy, qz, qw
+        lin, ang = odom.twist.twist.linear, odom.twist.twist.angular
+        lin.x, lin.y, lin.z = u, -v, -w  # body FRD -> FLU
+        ang.x, ang.y, ang.z = pr, -qr, -rr
+        self.pub_odom.publish(odom)
+
+        imu = self.m_imu
+        imu.header.stamp = odom.header.stamp
+        imu.orientation = ori
+        imu.angular_velocity.x, imu.angular_velocity.y, imu.angular_velocity.z = pr, -qr, -rr
+        fx, fy, fz = self._specific_force(phi, theta, u, v, w, pr, qr, rr)
+        imu.linear_acceleration.x, imu.linear_acceleration.y, imu.linear_acceleration.z = fx, -fy, -fz
+        self.pub_imu.publish(imu)
+
+        fins = self.m_fins
+        fins.header.stamp = odom.header.stamp
+        fins.position = alpha
+        fins.velocity = omega
+        self.pub_fins.publish(fins)
+
+        ns_to_stamp(t_ns, self.m_clock.clock)
+        self.pub_clock.publish(self.m_clock)
+
+    def _specific_force(self, phi, theta, u, v, w, p, q, r) -> tuple[float, float, float]:
+        """Accelerometer reading at the origin, body FRD (m/s^2): v_dot + omega x v - R^T g."""
+        a = self.plant.mean_acceleration.tolist()
+        g = self.g
+        sphi, cphi, sth, cth = math.sin(phi), math.cos(phi), math.sin(theta), math.cos(theta)
+        return (a[0] + q * w - r * v + g * sth,
+                a[1] + r * u - p * w - g * cth * sphi,
+                a[2] + p * v - q * u - g * cth * cphi)
+
+    # ------------------------------------------------------------------ the loop
+    def _wait_inputs(self, t_ns: int) -> tuple[list[float], list[float]]:
+        need_cmd, need_w = self.wait_cmd, self.wait_waves
+        deadline = time.monotonic() + (self.startup_timeout if t_ns == 0 else self.lockstep_timeout)
+        spin = self.spinner.spin_once
+        ctx = self.node.context
+        while (need_cmd and t_ns not in self._cmd) or (need_w and t_ns not in self._wrench):
+            left = deadline - time.monotonic()
+            if left <= 0.0:
+                missing = [name for name, need, box in (('/auv/fins/cmd', need_cmd, self._cmd),
+                                                        ('/waves/wrench', need_w, self._wrench))
+                           if need and t_ns not in box]
+                if self.on_timeout == 'hold' and t_ns > 0:
+                    self.node.get_logger().warn(
+                        f'no {" and ".join(missing)} for t = {t_ns * 1e-9:.3f} s within '
+                        f'{self.lockstep_timeout:g} s; holding the last input', once=True)
+                    break
+                raise StartupError(f'plant: no {" and ".join(missing)} stamped t = {t_ns * 1e-9:.3f} s within '
+                                   f'{self.lockstep_timeout if t_ns else self.startup_timeout:g} s '
+                                   f'(lockstep_timeout_s); stopping')
+            if not ctx.ok():
+                raise KeyboardInterrupt
+            spin(min(left, 0.5))
+        cmd = self._cmd.pop(t_ns, None) if need_cmd else [0.0] * 4
+        wrench = self._wrench.pop(t_ns, None) if need_w else [0.0] * 6
+        if cmd is None:
+            cmd = self._last_cmd
+        if wrench is None:
+            wrench = self._last_wrench
+        self._last_cmd, self._last_wrench = cmd, wrench
+        return cmd, wrench
+
+    def run(self) -> int:
+        """Wait for the graph, then run the lockstep until ``duration_s`` (0: forever)."""
+        node = self.node
+        subs_needed = {TOPICS['fins_cmd']: 1 if self.wait_cmd else 0, TOPICS['wrench']: 1 if self.wait_waves else 0}
+        wait_for_matches(node, {TOPICS[k]: getattr(self, 'pub_' + k) for k in ('clock', 'imu', 'odom')}
+                         | {TOPICS['fins_state']: self.pub_fins}, self.required,
+                         {TOPICS['fins_cmd']: self.sub_cmd, TOPICS['wrench']: self.sub_wrench}, subs_needed,
+                         self.startup_timeout, spin=self.spinner.spin_once)
+        self._last_cmd, self._last_wrench = [0.0] * 4, [0.0] * 6
+        n_steps = int(round(self.duration / self.tc)) if self.duration > 0 else -1
+        log = node.get_logger()
+        log.info(f'lockstep start: Tc = {self.tc * 1e3:g} ms, {n_steps if n_steps >= 0 else "unbounded"} steps')
+        wall0 = time.monotonic()
+        next_progress = self.progress_s
+        k = 0
+        tc, tc_ns = self.tc, self.tc_ns
+        try:
+            while n_steps < 0 or k < n_steps:
+                t_ns = k * tc_ns
+                self.publish_state(t_ns)
+                cmd, wrench = self._wait_inputs(t_ns)
+                self.plant.step(cmd, wrench, tc)
+                k += 1
+                if self.progress_s > 0 and k * tc >= next_progress - 1e-12:
+                    wall = time.monotonic() - wall0
+                    print(f'PROGRESS sim_s={k * tc:.3f} wall_s={wall:.3f} rtf={k * tc / max(wall, 1e-9):.3f}',
+                          flush=True)
+                    next_progress += self.progress_s
+            # The final state t_N, so that the record covers the whole duration.
+            self.publish_state(k * tc_ns)
+        finally:
+            self._drain()
+        wall = time.monotonic() - wall0
+        print(f'DONE steps={k} sim_s={k * tc:.3f} wall_s={wall:.3f} rtf={k * tc / max(wall, 1e-9):.3f}', flush=True)
+        return 0
+
+    def _drain(self) -> None:
+        """Let every reader acknowledge what was published (bounded), so the bag gets it all."""
+        from rclpy.duration import Duration
+        for pub in (self.pub_odom, self.pub_imu, self.pub_fins, self.pub_clock):
+            try:
+                pub.wait_for_all_acked(Duration(seconds=5.0))
+            except Exception:  # noqa: BLE001 - context already shut down
+                pass
+
+
+def main(args: list[str] | None = None) -> int:
+    """Entry point (``ros2 run auv_plant plant_node``)."""
+    return run_node(PlantNode, args)
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,260 @@
+"""The vehicle's ROS interface, shared by every node of the bench: the topic contract, QoS,
+stamps, parameter declaration with descriptors, start-up matching, and a lean spinner.
+
+This module is the only place that knows topic names and QoS. It imports rclpy; the pure
+cores never import it.
+"""
+from __future__ import annotations
+
+import math
+import sys
+import time
+from collections.abc import Callable, Iterable, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rclpy.exceptions import InvalidParameterValueException, ParameterException
+from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+__all__ = ['TOPICS', 'QOS_LOCKSTEP', 'FIN_NAMES', 'ParamError', 'StartupError', 'declare', 'stamp_to_ns',
+           'ns_to_stamp', 'set_stamp', 'LeanSpinner', 'parse_counts', 'wait_for_matches', 'run_node']
+
+#: The topic contract (README, "Topics"). Values are the default names; every node lets
+#: them be remapped with the usual ``--ros-args -r old:=new``.
+TOPICS = {
+    'clock': '/clock',                    # rosgraph_msgs/Clock, plant
+    'imu': '/auv/imu',                    # sensor_msgs/Imu, plant or a vehicle driver
+    'odom': '/auv/odom',                  # nav_msgs/Odometry (ground truth), plant
+    'fins_state': '/auv/fins/state',      # sensor_msgs/JointState fin1..fin4, plant or a driver
+    'fins_cmd': '/auv/fins/cmd',          # auv_stab_msgs/FinRateCommand, controller
+    'wrench': '/waves/wrench',            # geometry_msgs/WrenchStamped (body FLU), wave node
+    'elevation': '/waves/elevation',      # auv_stab_msgs/WaveElevation, wave node
+    'controller_state': '/controller/state',  # auv_stab_msgs/ControllerState, controller
+}
+
+#: Types of the contract topics, as rosbag2 names them.
+TOPIC_TYPES = {
+    '/clock': 'rosgraph_msgs/msg/Clock',
+    '/auv/imu': 'sensor_msgs/msg/Imu',
+    '/auv/odom': 'nav_msgs/msg/Odometry',
+    '/auv/fins/state': 'sensor_msgs/msg/JointState',
+    '/auv/fins/cmd': 'auv_stab_msgs/msg/FinRateCommand',
+    '/waves/wrench': 'geometry_msgs/msg/WrenchStamped',
+    '/waves/elevation': 'auv_stab_msgs/msg/WaveElevation',
+    '/controller/state': 'auv_stab_msgs/msg/ControllerState',
+}
+
+FIN_NAMES = ('fin1', 'fin2', 'fin3', 'fin4')
+
+#: Every stream of the graph: reliable and keep-all, so that a slow reader (the recorder)
+#: back-pressures the simulation instead of losing samples. Volatile: a late joiner gets
+#: nothing old (the nodes wait for their readers before they publish, see wait_for_matches).
+QOS_LOCKSTEP = QoSProfile(history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE,
+                          durability=DurabilityPolicy.VOLATILE)
+
+
+class ParamError(ValueError):
+    """A node parameter is out of range or not an allowed value (one-line message)."""
+
+
+class StartupError(RuntimeError):
+    """The graph did not come together (a reader or writer missing) within the deadline."""
+
+
+def declare(node: Node, name: str, default: Any, description: str, *, unit: str = '',
+            low: float | None = None, high: float | None = None,
+            choices: Sequence[str] | None = None) -> Any:
+    """Declare parameter ``name`` with a descriptor (range, unit) and return its value.
+
+    Ranges go into the descriptor (``ros2 param describe`` shows them) and are also checked
+    here, so a bad value from YAML or ``-p`` raises :class:`ParamError` with one line naming
+    the parameter, the value and the allowed range.
+    """
+    text = description + (f' [{unit}]' if unit else '')
+    desc = ParameterDescriptor(name=name, description=text)
+    if choices:
+        desc.additional_constraints = 'one of: ' + ', '.join(choices)
+    if low is not None and high is not None:
+        if isinstance(default, bool):
+            pass
+        elif isinstance(default, int):
+            desc.integer_range = [IntegerRange(from_value=int(low), to_value=int(high), step=0)]
+        elif isinstance(default, float):
+            desc.floating_point_range = [FloatingPointRange(from_value=float(low), to_value=float(high),
+                                                            step=0.0)]
+    try:
+        value = node.declare_parameter(name, default, desc).value
+    except InvalidParameterValueException as err:
+        raise ParamError(f'parameter {name}: value out of range; allowed: {_allowed(low, high, unit, choices)}'
+                         f' ({str(err).splitlines()[0]})') from err
+    except ParameterException as err:
+        raise ParamError(f'parameter {name}: {str(err).splitlines()[0]}; allowed: '
+                         f'{_allowed(low, high, unit, choices)}') from err
+    if isinstance(default, float) and isinstance(value, int) and not isinstance(value, bool):
+        value = float(value)
+    if type(value) is not type(default) and not (isinstance(default, list)):
+        raise ParamError(f'parameter {name} = {value!r} has the wrong type; allowed: '
+                         f'{type(default).__name__} {_allowed(low, high, unit, choices)}')
+    if choices is not None and value not in choices:
+        raise ParamError(f'parameter {name} = {value!r} is not allowed; allowed: {", ".join(choices)}')
+    if isinstance(value, float) and not math.isfinite(value):
+        raise ParamError(f'parameter {name} = {value!r} is not finite; allowed: {_allowed(low, high, unit, choices)}')
+    if low is not None and isinstance(value, (int, float)) and not isinstance(value, bool):
+        if not low <= value <= high:
+            raise ParamError(f'parameter {name} = {value:g} {unit} is out of range; allowed: '
+                             f'{_allowed(low, high, unit, choices)}'.replace('  ', ' '))
+    return value
+
+
+def _allowed(low, high, unit, choices) -> str:
+    if choices:
+        return ', '.join(choices)
+    if low is not None:
+        return f'{low:g} .. {high:g} {unit}'.strip()
+    return 'see the node\'s parameter descriptors'
+
+
+def stamp_to_ns(stamp: Any) -> int:
+    """builtin_interfaces/Time -> integer nanoseconds."""
+    return stamp.sec * 1_000_000_000 + stamp.nanosec
+
+
+def ns_to_stamp(ns: int, stamp: Any) -> Any:
+    """Write integer nanoseconds into a builtin_interfaces/Time in place; return it."""
+    stamp.sec, stamp.nanosec = divmod(int(ns), 1_000_000_000)
+    return stamp
+
+
+set_stamp = ns_to_stamp
+
+
+def parse_counts(entries: Iterable[str], what: str) -> dict[str, int]:
+    """Parse ``["/topic=2", ...]`` into ``{"/topic": 2}``; ParamError on a bad entry."""
+    out: dict[str, int] = {}
+    for entry in entries:
+        if not entry:
+            continue
+        topic, sep, count = entry.partition('=')
+        try:
+            n = int(count) if sep else 1
+        except ValueError:
+            n = -1
+        if not topic.startswith('/') or n < 0:
+            raise ParamError(f'parameter {what}: entry {entry!r} is not TOPIC=COUNT with an absolute '
+                             f'topic and a count >= 0')
+        out[topic] = n
+    return out
+
+
+class LeanSpinner:
+    """A single-node executor for lockstep loops: one wait set over the node's subscriptions,
+    every ready message taken and handed to its callback.
+
+    rclpy's executors cost 150-200 us per idle ``spin_once`` on these machines; this costs a
+    few microseconds plus the DDS wait. Timers, services and guard conditions are not
+    served (lockstep nodes need none); use a normal executor where they are.
+    """
+
+    def __init__(self, node: Node) -> None:
+        self._node = node
+        self._subs: list[Any] = []
+        self._rebuild()
+
+    def _rebuild(self) -> None:
+        self._subs = list(self._node.subscriptions)
+        self._count = len(self._subs)
+        self._ws = _rclpy.WaitSet(len(self._subs), 0, 0, 0, 0, 0, self._node.context.handle)
+        self._by_ptr = {s.handle.pointer: s for s in self._subs}
+
+    def refresh(self) -> None:
+        """Call after creating or destroying subscriptions."""
+        self._rebuild()
+
+    def spin_once(self, timeout_sec: float) -> int:
+        """Wait up to ``timeout_sec`` for messages; dispatch all that are ready; return how many."""
+        ws = self._ws
+        ws.clear_entities()
+        for s in self._subs:
+            ws.add_subscription(s.handle)
+        ws.wait(int(timeout_sec * 1e9) if timeout_sec >= 0 else -1)
+        n = 0
+        for ptr in ws.get_ready_entities('subscription'):
+            s = self._by_ptr[ptr]
+            handle, msg_type, raw, cb = s.handle, s.msg_type, s.raw, s.callback
+            while True:
+                taken = handle.take_message(msg_type, raw)
+                if taken is None:
+                    break
+                cb(taken[0])
+                n += 1
+        return n
+
+
+def wait_for_matches(node: Node, publishers: dict[str, Any], required_subs: dict[str, int],
+                     subscriptions: dict[str, Any], required_pubs: dict[str, int], timeout: float,
+                     spin: Callable[[float], Any] | None = None) -> None:
+    """Block until each named publisher has >= N matched readers and each named subscription
+    >= N matched writers; raise StartupError naming what is missing after ``timeout`` s."""
+    end = time.monotonic() + timeout
+    while True:
+        missing = []
+        for topic, n in required_subs.items():
+            pub = publishers.get(topic)
+            have = pub.get_subscription_count() if pub is not None else node.count_subscribers(topic)
+            if have < n:
+                missing.append(f'{topic} has {have} of {n} readers')
+        for topic, n in required_pubs.items():
+            sub = subscriptions.get(topic)
+            have = sub.get_publisher_count() if sub is not None else node.count_publishers(topic)
+            if have < n:
+                missing.append(f'{topic} has {have} of {n} writers')
+        if not missing:
+            return
+        if time.monotonic() > end:
+            raise StartupError(f'{node.get_name()}: graph not ready after {timeout:g} s: ' + '; '.join(missing))
+        if spin is not None:
+            spin(0.01)
+        else:
+            time.sleep(0.01)
+
+
+@dataclass
+class NodeExit:
+    """Exit status a node's main() returns."""
+
+    code: int
+    message: str = ''
+
+
+def run_node(factory: Callable[[], Any], args: Sequence[str] | None = None) -> int:
+    """The Jazzy ``main()`` shape for the bench's nodes: init, build, run, clean up.
+
+    ``factory()`` builds the node object (it must expose ``node`` and ``run() -> int``).
+    Bad parameters and start-up failures print one ``ERROR:`` line and exit 2; SIGINT /
+    SIGTERM end the run cleanly (exit 0 unless the node says otherwise).
+    """
+    import rclpy
+    from rclpy.executors import ExternalShutdownException
+
+    rclpy.init(args=list(args) if args is not None else None)
+    app = None
+    try:
+        app = factory()
+        return int(app.run())
+    except (ParamError, StartupError) as err:
+        print(f'ERROR: {err}', file=sys.stderr, flush=True)
+        return 2
+    except (KeyboardInterrupt, ExternalShutdownException):
+        if app is not None and hasattr(app, 'on_shutdown'):
+            app.on_shutdown()
+        return 0
+    finally:
+        if app is not None:
+            try:
+                app.node.destroy_node()
+            except Exception:  # noqa: BLE001 - best effort on the way out
+                pass
+        rclpy.try_shutdown()

@@ -1,0 +1,135 @@
+"""Recorder node: writes the graph's topics to a rosbag2 MCAP bag, as ``ros2 bag record -s mcap``.
+
+Every message is stored as the raw CDR bytes it arrived as, with its sim-time stamp as
+log_time: the header stamp (``/clock``: its value), so the bag's time axis is the
+simulation's and two runs of the same seed give identical bags. Subscriptions are reliable
+and keep-all: a recorder that falls behind slows the lockstep down rather than losing data.
+
+SIGINT / SIGTERM: stop taking new work, drain what DDS already delivered, close the bag
+(summary, footer, metadata.yaml). A killed recorder leaves a bag readable up to its last
+complete chunk (``auv_sil.bag``). Run alone:
+``tools/ros2run auv_sil recorder_node --ros-args -p output:=bags/manual``.
+"""
+from __future__ import annotations
+
+import importlib
+import pathlib
+import signal
+import struct
+import sys
+import time
+
+import rclpy
+from auv_plant.rosio import QOS_LOCKSTEP, TOPIC_TYPES, LeanSpinner, ParamError, declare
+from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
+
+from auv_sil.bag import BagError, BagWriter, QosProfile
+
+__all__ = ['RecorderNode', 'message_class', 'cdr_stamp_ns', 'main']
+
+
+def message_class(type_name: str):
+    """``pkg/msg/Type`` -> the Python message class (ParamError if unknown)."""
+    parts = type_name.split('/')
+    if len(parts) != 3 or parts[1] != 'msg':
+        raise ParamError(f'topic type {type_name!r} is not of the form pkg/msg/Type')
+    try:
+        return getattr(importlib.import_module(f'{parts[0]}.msg'), parts[2])
+    except (ImportError, AttributeError) as err:
+        raise ParamError(f'topic type {type_name!r} is not installed ({err})') from err
+
+
+def cdr_stamp_ns(data: bytes) -> int:
+    """The leading builtin_interfaces/Time of a CDR message (Header.stamp, Clock.clock), in ns."""
+    little = data[1] & 1  # encapsulation: 0x0001 CDR_LE, 0x0000 CDR_BE
+    sec, nsec = struct.unpack_from('<iI' if little else '>iI', data, 4)
+    return sec * 1_000_000_000 + nsec
+
+
+class RecorderNode:
+    """Subscribes raw to each topic and hands the bytes to the BagWriter."""
+
+    def __init__(self) -> None:
+        node = Node('recorder')
+        self.node = node
+        out = declare(node, 'output', '', 'bag directory to create (must not exist)')
+        entries = declare(node, 'topics', [f'{k}={v}' for k, v in TOPIC_TYPES.items()],
+                          'TOPIC=pkg/msg/Type to record')
+        self.drain_s = declare(node, 'drain_s', 0.3, 'after a stop signal, quiet time that ends the drain',
+                               unit='s', low=0.0, high=60.0)
+        if not out:
+            raise ParamError('parameter output is empty; allowed: a path for the new bag directory')
+        self.topics: dict[str, str] = {}
+        for entry in entries:
+            name, sep, type_name = entry.partition('=')
+            if not sep or not name.startswith('/'):
+                raise ParamError(f'parameter topics: entry {entry!r} is not /TOPIC=pkg/msg/Type')
+            self.topics[name] = type_name
+        classes = {t: message_class(ty) for t, ty in self.topics.items()}
+        try:
+            self.writer = BagWriter(pathlib.Path(out))
+        except BagError as err:
+            raise ParamError(f'parameter output = {out!r}: {err}') from err
+        qos = QosProfile.from_rclpy(QOS_LOCKSTEP)
+        self.counts = dict.fromkeys(self.topics, 0)
+        for topic, type_name in self.topics.items():
+            self.writer.add_topic(topic, type_name, [qos])
+            node.create_subscription(classes[topic], topic, self._make_cb(topic), QOS_LOCKSTEP, raw=True)
+        self.spinner = LeanSpinner(node)
+        self._stop = False
+        self.last_ns = 0
+
+    def _make_cb(self, topic: str):
+        write = self.writer.write
+        counts = self.counts
+
+        def cb(data: bytes) -> None:
+            t = cdr_stamp_ns(data)
+            write(topic, data, t, t)
+            counts[topic] += 1
+            if t > self.last_ns:
+                self.last_ns = t
+        return cb
+
+    def request_stop(self, *_args) -> None:
+        """Signal handler: finish after the drain."""
+        self._stop = True
+
+    def run(self) -> int:
+        print(f'READY recorder {len(self.topics)} topics', flush=True)
+        spin = self.spinner.spin_once
+        try:
+            while not self._stop:
+                spin(0.2)
+            quiet_until = time.monotonic() + self.drain_s
+            while time.monotonic() < quiet_until:
+                if spin(0.05):
+                    quiet_until = time.monotonic() + self.drain_s
+        finally:
+            self.writer.close()
+        total = sum(self.counts.values())
+        print(f'CLOSED recorder messages={total} last_stamp_s={self.last_ns * 1e-9:.3f}', flush=True)
+        return 0
+
+
+def main(args: list[str] | None = None) -> int:
+    """Entry point (``ros2 run auv_sil recorder_node``)."""
+    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    app = None
+    try:
+        app = RecorderNode()
+        signal.signal(signal.SIGINT, app.request_stop)
+        signal.signal(signal.SIGTERM, app.request_stop)
+        return app.run()
+    except ParamError as err:
+        print(f'ERROR: {err}', file=sys.stderr, flush=True)
+        return 2
+    finally:
+        if app is not None:
+            app.node.destroy_node()
+        rclpy.try_shutdown()
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,139 @@
+"""Wave node: the ITTC long-crested sea and its wrench on the hull, one reply per plant state.
+
+On every ``/auv/odom`` (stamped t_k) it computes the wave wrench W_k from t_k, the
+vehicle's position and body velocity and the backward-difference acceleration
+(``auv_waves.motion``), exactly as the in-process engine does, and publishes
+``/waves/wrench`` (body FLU, REP-103) and ``/waves/elevation`` stamped t_k.
+Run alone: ``tools/ros2run auv_waves wave_node --ros-args --params-file auv_waves/config/waves.yaml``.
+"""
+from __future__ import annotations
+
+import sys
+import time
+
+from auv_plant.frames import quaternion_enu_to_euler_ned
+from auv_plant.rosio import (QOS_LOCKSTEP, TOPICS, LeanSpinner, ParamError, declare, ns_to_stamp,
+                             parse_counts, run_node, stamp_to_ns, wait_for_matches)
+from auv_stab_msgs.msg import WaveElevation
+from geometry_msgs.msg import WrenchStamped
+from nav_msgs.msg import Odometry
+from rclpy.node import Node
+
+from auv_waves.loads import HullWaveLoads
+from auv_waves.motion import BackwardDifference
+from auv_waves.params import MomentArms, PhaseReference, WaveError, WaveParams
+
+__all__ = ['WaveNode', 'declare_wave_params', 'main']
+
+
+def declare_wave_params(node: Node) -> dict[str, object]:
+    """Declare the wave parameters (with descriptors) and return them as a WaveParams mapping."""
+    d = lambda *a, **k: declare(node, *a, **k)  # noqa: E731
+    t1 = d('T1', 0.0, 'mean (centroid) period of the ITTC spectrum; 0: 3.86 sqrt(H13)', unit='s',
+           low=0.0, high=30.0)
+    return {
+        'H13': d('H13', 1.0, 'significant wave height h1/3', unit='m', low=1e-6, high=30.0),
+        'T1': None if t1 == 0.0 else t1,
+        'n_components': d('n_components', 100, 'number of wave components N', low=1, high=10000),
+        'seed': d('seed', 1, 'sea realisation seed', low=0, high=2 ** 62),
+        'encounter_deg': d('encounter_deg', 90.0, 'encounter angle: 0 following, 90 beam, 180 head',
+                           unit='deg', low=0.0, high=360.0),
+        'speed': d('speed', 1.832, 'vehicle surge speed U0', unit='m/s', low=0.0, high=10.0),
+        'heading_deg': d('heading_deg', 0.0, 'nominal heading of the hull grid and track', unit='deg',
+                         low=-360.0, high=360.0),
+        'moment_arms': d('moment_arms', 'seed', 'moment integrals of the wrench',
+                         choices=[m.name.lower() for m in MomentArms]),
+        'phase_reference': d('phase_reference', 'odometry', 'where the wave phase is taken',
+                             choices=[m.name.lower() for m in PhaseReference]),
+        'relative_velocity': d('relative_velocity', True, 'drag on the relative velocity V_W - V [11], [13]'),
+        'relative_acceleration': d('relative_acceleration', True,
+                                   'inertia on the relative acceleration a_W - a [12], [13]'),
+        'C_D': d('C_D', 1.0, 'cross-flow drag coefficient of the hull', low=0.0, high=10.0),
+        'C_M': d('C_M', 2.0, 'cross-flow inertia coefficient 1 + C_A of the hull', low=0.0, high=10.0),
+        'R': d('hull_radius', 0.5, 'hull radius (half-width)', unit='m', low=0.01, high=10.0),
+        'L': d('hull_length', 5.3, 'hull overall length', unit='m', low=0.1, high=100.0),
+    }
+
+
+class WaveNode:
+    """Thin adapter: odometry (ENU/FLU) -> core (NED/FRD) -> wrench (FLU) and elevation."""
+
+    def __init__(self) -> None:
+        node = Node('waves')
+        self.node = node
+        values = declare_wave_params(node)
+        rate = declare(node, 'control_rate_hz', 1000.0, 'lockstep rate 1/Tc (must match the plant)',
+                       unit='Hz', low=0.1, high=1000.0)
+        self.startup_timeout = declare(node, 'startup_timeout_s', 30.0, 'wait for readers before the first reply',
+                                       unit='s', low=0.0, high=3600.0)
+        self.required = parse_counts(declare(node, 'required_subscribers', [''],
+                                             'TOPIC=COUNT readers to wait for before the first reply'),
+                                     'required_subscribers')
+        try:
+            self.params = WaveParams.from_mapping(values)
+        except WaveError as err:
+            raise ParamError(str(err)) from err
+        self.tc = 1.0 / rate
+        self.tc_ns = int(round(1e9 / rate))
+        self.loads = HullWaveLoads(self.params, self.tc)
+        self.motion = BackwardDifference(self.tc)
+        self.pub_wrench = node.create_publisher(WrenchStamped, TOPICS['wrench'], QOS_LOCKSTEP)
+        self.pub_elev = node.create_publisher(WaveElevation, TOPICS['elevation'], QOS_LOCKSTEP)
+        self.sub_odom = node.create_subscription(Odometry, TOPICS['odom'], self._on_odom, QOS_LOCKSTEP)
+        self.spinner = LeanSpinner(node)
+        self.m_wrench, self.m_elev = WrenchStamped(), WaveElevation()
+        self.m_wrench.header.frame_id = 'base_link'
+        self.m_elev.header.frame_id = 'world'
+        self._matched = not self.required
+        self.replies = 0
+
+    def _on_odom(self, msg: Odometry) -> None:
+        if not self._matched:
+            wait_for_matches(self.node, {TOPICS['wrench']: self.pub_wrench, TOPICS['elevation']: self.pub_elev},
+                             self.required, {}, {}, self.startup_timeout)
+            self._matched = True
+        t_ns = stamp_to_ns(msg.header.stamp)
+        t = round(t_ns / self.tc_ns) * self.tc  # t_k = k Tc, as the engine computes it
+        pos, ori = msg.pose.pose.position, msg.pose.pose.orientation
+        lin, ang = msg.twist.twist.linear, msg.twist.twist.angular
+        phi, theta, psi = quaternion_enu_to_euler_ned((ori.x, ori.y, ori.z, ori.w))
+        eta = [pos.y, pos.x, -pos.z, phi, theta, psi]  # ENU -> NED
+        nu = [lin.x, -lin.y, -lin.z, ang.x, -ang.y, -ang.z]  # body FLU -> FRD
+        w = self.loads.wrench(t, eta, nu, self.motion.update(nu)).tolist()
+        m = self.m_wrench
+        m.header.stamp = msg.header.stamp
+        f, tq = m.wrench.force, m.wrench.torque
+        f.x, f.y, f.z = w[0], -w[1], -w[2]  # FRD -> FLU
+        tq.x, tq.y, tq.z = w[3], -w[4], -w[5]
+        self.pub_wrench.publish(m)
+        e = self.m_elev
+        e.header.stamp = msg.header.stamp
+        e.elevation = float(self.loads.elevation(t, eta[0], eta[1]))
+        self.pub_elev.publish(e)
+        self.replies += 1
+
+    def run(self) -> int:
+        """Reply to every odometry message until shut down."""
+        ctx = self.node.context
+        spin = self.spinner.spin_once
+        while ctx.ok():
+            spin(0.5)
+        return 0
+
+    def on_shutdown(self) -> None:
+        """Let the readers acknowledge the last replies (bounded)."""
+        from rclpy.duration import Duration
+        for pub in (self.pub_wrench, self.pub_elev):
+            try:
+                pub.wait_for_all_acked(Duration(seconds=2.0))
+            except Exception:  # noqa: BLE001 - context already shut down
+                pass
+
+
+def main(args: list[str] | None = None) -> int:
+    """Entry point (``ros2 run auv_waves wave_node``)."""
+    return run_node(WaveNode, args)
+
+
+if __name__ == '__main__':
+    sys.exit(main())
