@@ -226,9 +226,9 @@ class PlantNode:
                     next_progress += self.progress_s
             # The final state t_N, so that the record covers the whole duration.
             self.publish_state(k * tc_ns)
+            wall = time.monotonic() - wall0
         finally:
             self._drain()
-        wall = time.monotonic() - wall0
         print(f'DONE steps={k} sim_s={k * tc:.3f} wall_s={wall:.3f} rtf={k * tc / max(wall, 1e-9):.3f}', flush=True)
         return 0
 

@@ -82,6 +82,101 @@ def cmd_experiment(args: argparse.Namespace) -> int:
     return 0
 
 
+def _graph_options(args: argparse.Namespace):
+    from auv_sil.runner import GraphOptions
+    return GraphOptions(domain_id=args.domain_id, network=args.network,
+                        lockstep_timeout_s=args.lockstep_timeout, on_timeout=args.on_timeout)
+
+
+def _graph_row(run):
+    """A ResultRow for a graph run, with statistics computed from its bag."""
+    from auv_sil.bag import BagError
+    from auv_sil.bagdata import read_attitude
+    from auv_sil.results import ResultRow
+    from auv_sil.stats import run_stats
+
+    row = ResultRow(scenario=run.scenario, stats=None, wall_s=run.wall_s, status=run.status,
+                    reason=run.reason, bag=str(run.bag), extra={'rtf': run.rtf})
+    try:
+        att = read_attitude(run.bag)
+        if att.t.size and att.t[-1] >= run.scenario.transient_s:
+            row.stats = run_stats(att.t, att.phi, att.theta, run.scenario.transient_s)
+        if att.truncated and row.status == 'ok':
+            row.status, row.reason = 'failed', 'bag truncated'
+    except (BagError, ValueError) as err:
+        row.status = 'failed'
+        row.reason = (row.reason + '; ' if row.reason else '') + f'bag unreadable: {err}'
+    return row
+
+
+def _print_progress(prefix: str):
+    last = [0.0]
+
+    def progress(sim: float, wall: float, rtf: float) -> None:
+        import time as _t
+        now = _t.monotonic()
+        if now - last[0] >= 1.0:
+            last[0] = now
+            print(f'{prefix} sim {sim:7.2f} s  wall {wall:7.2f} s  RTF {rtf:5.2f}', flush=True)
+    return progress
+
+
+def cmd_run(args: argparse.Namespace) -> int:
+    """One scenario through the node graph."""
+    from auv_sil.results import format_tables, write_csv
+    from auv_sil.runner import run_graph
+
+    s = _base_scenario(args)
+    out = pathlib.Path(args.out)
+    bag = out / (args.name or s.label)
+    run = run_graph(s, bag, _graph_options(args), progress=_print_progress('run 1/1'))
+    row = _graph_row(run)
+    write_csv(out / f'{bag.name}.csv', [row])
+    if row.stats is not None:
+        st = row.stats
+        print(f'roll var {st.roll_var_deg2:.6g} deg^2 (std {st.roll_std_deg:.4g} deg), pitch var '
+              f'{st.pitch_var_deg2:.6g} deg^2 (std {st.pitch_std_deg:.4g} deg) over t >= {s.transient_s:g} s')
+    print(f'{run.status}: {run.sim_s:.2f} s simulated in {run.wall_s:.1f} s wall (RTF {run.rtf:.2f}); bag {bag}'
+          + (f'; {run.reason}' if run.reason else ''))
+    return 0 if run.status == 'ok' else 1
+
+
+def cmd_campaign(args: argparse.Namespace) -> int:
+    """The paper's 18 runs through the node graph, one bag each, tables from the bags."""
+    from auv_sil.experiment import paper_scenarios
+    from auv_sil.results import format_tables, rows_with_efficiency, write_csv
+    from auv_sil.runner import RunFailed, run_graph
+
+    base = _base_scenario(args)
+    dists = _disturbances(args.disturbance)
+    scenarios = paper_scenarios(base, dists)
+    out = pathlib.Path(args.out)
+    if out.exists() and any(out.iterdir()):
+        raise RunFailed(f'{out} already holds runs; a campaign never overwrites one (choose another --out)')
+    rows = []
+    import time as _t
+    t0 = _t.monotonic()
+    for i, s in enumerate(scenarios, 1):
+        prefix = f'run {i:2d}/{len(scenarios)} {s.label}'
+        run = run_graph(s, out / s.label, _graph_options(args), progress=_print_progress(prefix))
+        row = _graph_row(run)
+        rows.append(row)
+        print(f'{prefix} {run.status}: {run.sim_s:.1f} s sim in {run.wall_s:.1f} s wall, RTF {run.rtf:.2f}'
+              + (f' ({run.reason})' if run.reason else ''), flush=True)
+        rows_with_efficiency(rows)
+        write_csv(out / 'results.csv', rows)
+    rows = rows_with_efficiency(rows)
+    for dist in dists:
+        part = [r for r in rows if r.scenario.disturbance is dist]
+        print(format_tables(part, title=f'\nNode-graph campaign (from the bags), disturbance = {dist.name.lower()}, '
+                                        f'record {base.duration_s:g} s, statistics from {base.transient_s:g} s, '
+                                        f'seed {base.seed}'))
+    write_csv(out / 'results.csv', rows)
+    failed = [r for r in rows if r.status != 'ok']
+    print(f'\n{len(rows)} runs ({len(failed)} failed) in {_t.monotonic() - t0:.1f} s; results: {out / "results.csv"}')
+    return 1 if failed else 0
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog='sil', description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest='command', required=True)
@@ -99,15 +194,41 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument('--jobs', type=int, default=None, help='worker processes (default: all cores)')
     p.add_argument('--out', default='results/experiment', help='output folder for results.csv')
     p.set_defaults(func=cmd_experiment)
+
+    def graph_args(p: argparse.ArgumentParser) -> None:
+        p.add_argument('--domain-id', type=int, default=None, help='ROS domain (default: claim a free one)')
+        p.add_argument('--network', action='store_true',
+                       help='discover peers on the subnet instead of localhost only (deliberate opt-in)')
+        p.add_argument('--lockstep-timeout', type=float, default=5.0, help='plant wait for an input, s')
+        p.add_argument('--on-timeout', choices=['stop', 'hold'], default='stop')
+
+    p = sub.add_parser('run', help='one scenario through the node graph, recorded to a bag')
+    scenario_args(p)
+    graph_args(p)
+    p.add_argument('--out', default='bags', help='folder that receives the bag')
+    p.add_argument('--name', help='bag folder name (default: the scenario label)')
+    p.set_defaults(func=cmd_run)
+
+    p = sub.add_parser('campaign', help="the paper's 18 runs through the node graph, one bag each")
+    scenario_args(p)
+    graph_args(p)
+    p.add_argument('--disturbance', choices=['both', 'feedforward', 'none'], default='feedforward')
+    p.add_argument('--out', default=None, help='campaign folder (default: bags/campaign-<time>)')
+    p.set_defaults(func=cmd_campaign)
     return parser
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
+    from auv_sil.runner import RunFailed
+
+    if getattr(args, 'out', '') is None:
+        import time as _t
+        args.out = f'bags/campaign-{_t.strftime("%Y%m%d-%H%M%S")}'
     try:
         return args.func(args)
-    except ScenarioError as err:
+    except (ScenarioError, RunFailed) as err:
         print(f'ERROR: {err}', file=sys.stderr)
         return 2
     except KeyboardInterrupt:

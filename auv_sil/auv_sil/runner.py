@@ -1,0 +1,340 @@
+"""Graph runner: one scenario as four node processes on a ROS domain of its own, recorded to MCAP.
+
+This is what a launch file would do on a full ROS 2 install, plus the supervision a test
+bench needs:
+
+- each run gets its own ``ROS_DOMAIN_ID`` (claimed with a lock file, so parallel runs on one
+  machine never share one) and localhost-only discovery, unless the caller opts in to a
+  real network deliberately (``network=True``);
+- start order: recorder (waits for it to be READY), wave node, controller, plant; every
+  publisher waits until its readers are matched (``required_subscribers``), so the bag misses
+  nothing;
+- supervision: a node that dies is noticed within ``poll_s``; the others are stopped, the
+  run is marked failed with the reason, and the bag is closed (readable up to the failure);
+- SIGINT / SIGTERM to the runner stop every child and close the bag before it exits.
+
+The nodes are the executables ``ros2 run`` would start: ``<prefix>/lib/<pkg>/<exe>`` found
+on ``AMENT_PREFIX_PATH``.
+"""
+from __future__ import annotations
+
+import contextlib
+import dataclasses
+import fcntl
+import math
+import os
+import pathlib
+import shutil
+import signal
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+from collections.abc import Callable, Iterator
+from dataclasses import dataclass, field
+
+import yaml
+
+from auv_sil.results import ResultRow
+from auv_sil.scenario import Disturbance, Scenario, ScenarioError, core_params
+
+__all__ = ['GraphOptions', 'GraphRun', 'RunFailed', 'node_parameters', 'run_graph', 'find_executable',
+           'claim_domain', 'check_output_dir']
+
+NODES = (  # (role, package, executable) in start order; the plant starts last
+    ('recorder', 'auv_sil', 'recorder_node'),
+    ('waves', 'auv_waves', 'wave_node'),
+    ('controller', 'auv_controller', 'controller_node'),
+    ('plant', 'auv_plant', 'plant_node'),
+)
+MIN_FREE_BYTES_PER_SIM_S = 200_000  # measured bag size is ~120 kB per simulated second at 1 kHz
+
+
+class RunFailed(RuntimeError):
+    """A run could not start or did not finish (one-line reason)."""
+
+
+@dataclass
+class GraphOptions:
+    """How the graph is run (not what is simulated: that is the Scenario)."""
+
+    domain_id: int | None = None  # None: claim a free one in 1..100
+    network: bool = False  # True: discovery on the subnet (a deliberate opt-in; see README)
+    startup_timeout_s: float = 30.0
+    lockstep_timeout_s: float = 5.0
+    on_timeout: str = 'stop'  # or 'hold'
+    progress_interval_s: float = 1.0  # sim seconds between progress reports (0: none)
+    poll_s: float = 0.1
+    python: str = sys.executable
+    wave_source: str = 'model'  # 'model': the wave node; 'replay:<bag>': recorded wave loads
+    extra_params: dict[str, dict[str, object]] = field(default_factory=dict)  # role -> overrides
+
+
+@dataclass
+class GraphRun:
+    """What one graph run produced."""
+
+    scenario: Scenario
+    bag: pathlib.Path
+    status: str  # ok or failed
+    reason: str
+    wall_s: float
+    sim_s: float
+    rtf: float
+    exit_codes: dict[str, int | None]
+    row: ResultRow | None = None
+
+
+# ---------------------------------------------------------------------- configuration
+def node_parameters(s: Scenario, *, bag_dir: pathlib.Path, options: GraphOptions) -> dict[str, dict[str, object]]:
+    """The ROS parameters of each node for scenario ``s`` (one place: engine and graph agree)."""
+    p = core_params(s)
+    w, pl, c = p.waves, p.plant, p.controller
+    feedforward = s.disturbance is Disturbance.FEEDFORWARD
+    common = {'use_sim_time': True, 'control_rate_hz': float(s.control_rate_hz),
+              'startup_timeout_s': float(options.startup_timeout_s)}
+    params: dict[str, dict[str, object]] = {
+        'recorder': {'use_sim_time': True, 'output': str(bag_dir)},
+        'waves': {**common, 'H13': w.H13, 'T1': 0.0 if w.T1 is None else float(w.T1),
+                  'n_components': w.n_components, 'seed': w.seed, 'encounter_deg': float(w.encounter_deg),
+                  'speed': float(w.speed), 'moment_arms': w.moment_arms.name.lower(),
+                  'required_subscribers': ['/waves/wrench=3' if feedforward else '/waves/wrench=2',
+                                           '/waves/elevation=1']},
+        'controller': {**common, 'mode': c.mode.name.lower(), 'disturbance': c.disturbance.name.lower(),
+                       'trigger': 'sample', 'speed': float(s.speed),
+                       'required_subscribers': ['/auv/fins/cmd=2', '/controller/state=1']},
+        'plant': {**common, 'duration_s': float(s.duration_s), 'plant_step_s': float(pl.h),
+                  'depth_m': float(s.depth_m), 'initial_roll_deg': float(s.initial_roll_deg),
+                  'initial_pitch_deg': float(s.initial_pitch_deg), 'speed': float(s.speed),
+                  'actuator.mode': pl.actuator.mode.value,
+                  'actuator.angle_max_deg': math.degrees(pl.actuator.angle_max),
+                  'actuator.rate_max_deg_s': math.degrees(pl.actuator.rate_max),
+                  'actuator.accel_max_deg_s2': math.degrees(pl.actuator.accel_max),
+                  'lockstep_timeout_s': float(options.lockstep_timeout_s), 'on_timeout': options.on_timeout,
+                  'progress_interval_s': float(options.progress_interval_s),
+                  # readers: odom (waves, recorder), imu and fin state (controller, recorder),
+                  # clock (recorder and the sim-time clock of every node, the plant's own too)
+                  'required_subscribers': ['/auv/odom=2', '/auv/imu=2', '/auv/fins/state=2', '/clock=4']},
+    }
+    for role, extra in options.extra_params.items():
+        params.setdefault(role, {}).update(extra)
+    return params
+
+
+def find_executable(package: str, executable: str) -> pathlib.Path:
+    """``<prefix>/lib/<package>/<executable>`` on AMENT_PREFIX_PATH, as ``ros2 run`` finds it."""
+    for prefix in os.environ.get('AMENT_PREFIX_PATH', '').split(os.pathsep):
+        if prefix:
+            path = pathlib.Path(prefix, 'lib', package, executable)
+            if path.is_file():
+                return path
+    raise RunFailed(f'executable {executable!r} of package {package!r} not found on AMENT_PREFIX_PATH '
+                    f'(build the workspace: make setup)')
+
+
+@contextlib.contextmanager
+def claim_domain(domain_id: int | None = None) -> Iterator[int]:
+    """Hold a ROS domain id for the duration of a run (a lock file per id, released on exit)."""
+    lock_dir = pathlib.Path(tempfile.gettempdir(), 'auv_sil_domains')
+    lock_dir.mkdir(exist_ok=True)
+    candidates = [domain_id] if domain_id is not None else list(range(1 + os.getpid() % 100, 101)) + \
+        list(range(1, 1 + os.getpid() % 100))
+    for dom in candidates:
+        fh = open(lock_dir / f'{dom}.lock', 'w')  # noqa: SIM115 - held for the run
+        try:
+            fcntl.flock(fh, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            fh.close()
+            continue
+        try:
+            yield dom
+        finally:
+            fcntl.flock(fh, fcntl.LOCK_UN)
+            fh.close()
+        return
+    raise RunFailed(f'no free ROS domain id (tried {candidates[0]}..); another run holds it' if domain_id
+                    else 'no free ROS domain id in 1..100')
+
+
+def check_output_dir(bag_dir: pathlib.Path, duration_s: float) -> None:
+    """Refuse an existing run folder, an unwritable parent, or a disk too full for the bag."""
+    if bag_dir.exists():
+        raise RunFailed(f'{bag_dir} already exists; a recorded run is never overwritten (choose another --out '
+                        f'or remove it)')
+    parent = bag_dir.parent
+    parent.mkdir(parents=True, exist_ok=True)
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise RunFailed(f'{parent} is not writable')
+    need = int(MIN_FREE_BYTES_PER_SIM_S * duration_s) + 10_000_000
+    free = shutil.disk_usage(parent).free
+    if free < need:
+        raise RunFailed(f'{parent} has {free / 1e6:.1f} MB free; this run needs about {need / 1e6:.1f} MB')
+
+
+def graph_env(domain: int, network: bool) -> dict[str, str]:
+    """Environment of the children: own domain; localhost-only discovery unless ``network``."""
+    env = dict(os.environ)
+    env['ROS_DOMAIN_ID'] = str(domain)
+    env['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'SUBNET' if network else 'LOCALHOST'
+    env.pop('ROS_LOCALHOST_ONLY', None)
+    if not network:
+        env.pop('ROS_STATIC_PEERS', None)
+    env['PYTHONUNBUFFERED'] = '1'
+    return env
+
+
+# ---------------------------------------------------------------------- supervision
+class _Child:
+    """One node process with its output captured to a log file (and stdout lines parsed)."""
+
+    def __init__(self, role: str, argv: list[str], env: dict[str, str], log_path: pathlib.Path,
+                 on_line: Callable[[str, str], None]) -> None:
+        self.role = role
+        self.log = log_path.open('w')
+        self.proc = subprocess.Popen(argv, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                                     stdin=subprocess.DEVNULL, text=True, bufsize=1, start_new_session=True)
+        self.last_error = ''
+        self._thread = threading.Thread(target=self._pump, args=(on_line,), daemon=True)
+        self._thread.start()
+
+    def _pump(self, on_line: Callable[[str, str], None]) -> None:
+        assert self.proc.stdout is not None
+        for line in self.proc.stdout:
+            self.log.write(line)
+            text = line.strip()
+            if text.startswith('ERROR') or '[ERROR]' in text or 'Error' in text:
+                self.last_error = text
+            on_line(self.role, text)
+        self.log.flush()
+
+    def stop(self, sig: int = signal.SIGINT, timeout: float = 10.0) -> int | None:
+        """Signal the process (group) and wait; escalate to SIGKILL after ``timeout``."""
+        if self.proc.poll() is None:
+            with contextlib.suppress(ProcessLookupError):
+                os.killpg(self.proc.pid, sig)
+            try:
+                self.proc.wait(timeout=timeout)
+            except subprocess.TimeoutExpired:
+                with contextlib.suppress(ProcessLookupError):
+                    os.killpg(self.proc.pid, signal.SIGKILL)
+                self.proc.wait(timeout=10.0)
+        self._thread.join(timeout=5.0)
+        self.log.close()
+        return self.proc.returncode
+
+
+class _Interrupted(Exception):
+    pass
+
+
+def run_graph(s: Scenario, bag_dir: pathlib.Path, options: GraphOptions | None = None, *,
+              progress: Callable[[float, float, float], None] | None = None) -> GraphRun:
+    """Run scenario ``s`` through the node graph, recording to the new bag directory ``bag_dir``.
+
+    ``progress(sim_s, wall_s, rtf)`` is called as the plant reports. Raises RunFailed only
+    for problems found before any process starts (output folder, executables, domain);
+    a failure during the run is returned as ``status = 'failed'`` with the reason.
+    """
+    options = options or GraphOptions()
+    s.validate()
+    bag_dir = pathlib.Path(bag_dir).absolute()
+    check_output_dir(bag_dir, s.duration_s)
+    roles = list(NODES)
+    if options.wave_source.startswith('replay:'):
+        roles[1] = ('waves', 'auv_sil', 'wave_replay_node')
+    exes = {role: find_executable(pkg, exe) for role, pkg, exe in roles}
+    side = bag_dir.with_name(bag_dir.name + '.run')
+    side.mkdir(parents=True, exist_ok=False)
+    params = node_parameters(s, bag_dir=bag_dir, options=options)
+    if options.wave_source.startswith('replay:'):
+        params['waves'] = {k: v for k, v in params['waves'].items()
+                           if k in ('use_sim_time', 'control_rate_hz', 'startup_timeout_s', 'required_subscribers')}
+        params['waves']['bag'] = options.wave_source.split(':', 1)[1]
+    for role, values in params.items():
+        (side / f'{role}.yaml').write_text(yaml.safe_dump({'/**': {'ros__parameters': values}}, sort_keys=True))
+
+    state = {'sim': 0.0, 'wall': 0.0, 'rtf': 0.0, 'ready': False, 'done': False, 'closed': False}
+
+    def on_line(role: str, text: str) -> None:
+        if role == 'recorder' and text.startswith('READY'):
+            state['ready'] = True
+        elif role == 'recorder' and text.startswith('CLOSED'):
+            state['closed'] = True
+        elif role == 'plant' and (text.startswith('PROGRESS') or text.startswith('DONE')):
+            fields = dict(kv.split('=', 1) for kv in text.split()[1:] if '=' in kv)
+            state['sim'], state['wall'], state['rtf'] = (float(fields.get(k, 0.0)) for k in ('sim_s', 'wall_s', 'rtf'))
+            state['done'] = text.startswith('DONE')
+            if progress is not None:
+                progress(state['sim'], state['wall'], state['rtf'])
+
+    children: dict[str, _Child] = {}
+    status, reason = 'ok', ''
+    t0 = time.monotonic()
+    interrupted: list[int] = []
+
+    def on_signal(signum, _frame):
+        interrupted.append(signum)
+        raise _Interrupted()
+
+    old = {sig: signal.signal(sig, on_signal) for sig in (signal.SIGINT, signal.SIGTERM)} \
+        if threading.current_thread() is threading.main_thread() else {}
+    try:
+        with claim_domain(options.domain_id) as domain:
+            env = graph_env(domain, options.network)
+
+            def start(role: str) -> None:
+                argv = [options.python, str(exes[role]), '--ros-args', '--params-file', str(side / f'{role}.yaml')]
+                children[role] = _Child(role, argv, env, side / f'{role}.log', on_line)
+
+            try:
+                start('recorder')
+                deadline = time.monotonic() + options.startup_timeout_s
+                while not state['ready']:
+                    if children['recorder'].proc.poll() is not None:
+                        raise RunFailed(f'recorder exited with {children["recorder"].proc.returncode} before it was '
+                                        f'ready: {children["recorder"].last_error or "see " + str(side / "recorder.log")}')
+                    if time.monotonic() > deadline:
+                        raise RunFailed(f'recorder not ready within {options.startup_timeout_s:g} s')
+                    time.sleep(0.02)
+                for role in ('waves', 'controller', 'plant'):
+                    start(role)
+                # Supervise until the plant is done or any node dies.
+                while True:
+                    plant_rc = children['plant'].proc.poll()
+                    dead = [r for r, c in children.items() if r != 'plant' and c.proc.poll() is not None]
+                    if dead:
+                        r = dead[0]
+                        c = children[r]
+                        raise RunFailed(f'{r} node died (exit {c.proc.returncode}) at sim t = {state["sim"]:.3f} s'
+                                        + (f': {c.last_error}' if c.last_error else ''))
+                    if plant_rc is not None:
+                        if plant_rc != 0:
+                            c = children['plant']
+                            time.sleep(0.2)
+                            raise RunFailed(f'plant exited with {plant_rc} at sim t = {state["sim"]:.3f} s'
+                                            + (f': {c.last_error}' if c.last_error else ''))
+                        break
+                    time.sleep(options.poll_s)
+            except RunFailed as err:
+                status, reason = 'failed', str(err)
+            except _Interrupted:
+                status, reason = 'failed', f'interrupted by signal {interrupted[-1]}'
+            finally:
+                # Stop the responders, then close the bag (the recorder drains what it holds).
+                for role in ('plant', 'waves', 'controller'):
+                    if role in children:
+                        rc = children[role].stop(signal.SIGINT, timeout=10.0)
+                        if status == 'ok' and rc not in (0, None) and role != 'plant':
+                            status, reason = 'failed', f'{role} node exited with {rc} while stopping'
+                if 'recorder' in children:
+                    children['recorder'].stop(signal.SIGINT, timeout=30.0)
+    finally:
+        for sig, handler in old.items():
+            signal.signal(sig, handler)
+    wall = time.monotonic() - t0
+    run = GraphRun(scenario=s, bag=bag_dir, status=status, reason=reason, wall_s=wall, sim_s=state['sim'],
+                   rtf=state['rtf'], exit_codes={r: c.proc.returncode for r, c in children.items()})
+    if interrupted:
+        raise KeyboardInterrupt(reason)
+    return run
