@@ -30,6 +30,7 @@ __all__ = [
     'euler_enu_to_ned',
     'euler_ned_to_enu',
     'euler_ned_to_quaternion_enu',
+    'euler_from_quaternion',
     'euler_zyx_to_quaternion',
     'flu_to_frd',
     'flu_to_frd_twist',
@@ -38,7 +39,9 @@ __all__ = [
     'frd_to_flu_twist',
     'frd_to_flu_wrench',
     'ned_to_enu',
+    'quaternion_enu_from_euler_ned',
     'quaternion_enu_to_euler_ned',
+    'quaternion_from_euler',
     'quaternion_to_euler_zyx',
     'quaternion_to_matrix',
     'rotation_zyx',
@@ -125,29 +128,46 @@ def rotation_zyx(phi: float, theta: float, psi: float) -> NDArray[np.float64]:
     ])
 
 
-def euler_zyx_to_quaternion(phi: float, theta: float, psi: float) -> NDArray[np.float64]:
-    """ZYX Euler angles (rad) -> unit quaternion (4,) [x, y, z, w] of Rz Ry Rx, w >= 0."""
+def quaternion_from_euler(phi: float, theta: float, psi: float) -> tuple[float, float, float, float]:
+    """ZYX Euler angles (rad) -> unit quaternion (x, y, z, w) of Rz Ry Rx, w >= 0 (plain floats).
+
+    The scalar form the nodes and the engine use every step; :func:`euler_zyx_to_quaternion`
+    wraps it for arrays.
+    """
     cr, sr = math.cos(0.5 * phi), math.sin(0.5 * phi)
     cp, sp = math.cos(0.5 * theta), math.sin(0.5 * theta)
     cy, sy = math.cos(0.5 * psi), math.sin(0.5 * psi)
-    q = np.array([
-        sr * cp * cy - cr * sp * sy,
-        cr * sp * cy + sr * cp * sy,
-        cr * cp * sy - sr * sp * cy,
-        cr * cp * cy + sr * sp * sy,
-    ])
-    return -q if q[3] < 0.0 else q
+    x = sr * cp * cy - cr * sp * sy
+    y = cr * sp * cy + sr * cp * sy
+    z = cr * cp * sy - sr * sp * cy
+    w = cr * cp * cy + sr * sp * sy
+    if w < 0.0:
+        return -x, -y, -z, -w
+    return x, y, z, w
 
 
-def quaternion_to_euler_zyx(q: ArrayLike) -> tuple[float, float, float]:
-    """Quaternion (4,) [x, y, z, w] (normalised here) -> ZYX Euler (phi, theta, psi) (rad),
+def euler_from_quaternion(x: float, y: float, z: float, w: float) -> tuple[float, float, float]:
+    """Quaternion (x, y, z, w) (normalised here) -> ZYX Euler (phi, theta, psi) (rad), plain floats;
     phi, psi in [-pi, pi], theta in [-pi/2, pi/2] (Fossen 2011, eq. 2.65)."""
-    x, y, z, w = (float(c) for c in np.asarray(q, dtype=float) / np.linalg.norm(q))
+    n = math.sqrt(x * x + y * y + z * z + w * w)
+    x, y, z, w = x / n, y / n, z / n, w / n
     phi = math.atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
     s = 2.0 * (w * y - z * x)
     theta = math.asin(max(-1.0, min(1.0, s)))
     psi = math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
     return phi, theta, psi
+
+
+def euler_zyx_to_quaternion(phi: float, theta: float, psi: float) -> NDArray[np.float64]:
+    """ZYX Euler angles (rad) -> unit quaternion (4,) [x, y, z, w] of Rz Ry Rx, w >= 0."""
+    return np.array(quaternion_from_euler(phi, theta, psi))
+
+
+def quaternion_to_euler_zyx(q: ArrayLike) -> tuple[float, float, float]:
+    """Quaternion (4,) [x, y, z, w] (normalised here) -> ZYX Euler (phi, theta, psi) (rad),
+    phi, psi in [-pi, pi], theta in [-pi/2, pi/2] (Fossen 2011, eq. 2.65)."""
+    x, y, z, w = (float(c) for c in q)
+    return euler_from_quaternion(x, y, z, w)
 
 
 def quaternion_to_matrix(q: ArrayLike) -> NDArray[np.float64]:
@@ -176,10 +196,16 @@ def euler_ned_to_quaternion_enu(phi: float, theta: float, psi: float) -> NDArray
     """Attitude from NED/FRD ZYX Euler angles (rad) -> REP-103 quaternion (4,) [x, y, z, w]
     of FLU in ENU (e.g. nav_msgs/Odometry pose.orientation). NED yaw 90 deg (heading east)
     gives the identity."""
-    return euler_zyx_to_quaternion(*euler_ned_to_enu(phi, theta, psi))
+    return np.array(quaternion_enu_from_euler_ned(phi, theta, psi))
+
+
+def quaternion_enu_from_euler_ned(phi: float, theta: float, psi: float) -> tuple[float, float, float, float]:
+    """Plain-float form of :func:`euler_ned_to_quaternion_enu`: (x, y, z, w)."""
+    return quaternion_from_euler(*euler_ned_to_enu(phi, theta, psi))
 
 
 def quaternion_enu_to_euler_ned(q: ArrayLike) -> tuple[float, float, float]:
     """REP-103 quaternion (4,) [x, y, z, w] of FLU in ENU -> NED/FRD ZYX Euler
     (phi, theta, psi) (rad)."""
-    return euler_enu_to_ned(*quaternion_to_euler_zyx(q))
+    x, y, z, w = (float(c) for c in q)
+    return euler_enu_to_ned(*euler_from_quaternion(x, y, z, w))

@@ -30,7 +30,7 @@ from sensor_msgs.msg import Imu, JointState
 
 from auv_plant.actuator import ActuatorMode, ActuatorParams
 from auv_plant.fins import FinParams
-from auv_plant.frames import euler_ned_to_quaternion_enu
+from auv_plant.frames import quaternion_enu_from_euler_ned
 from auv_plant.model import Plant, PlantParams
 from auv_plant.params import PlantError, VehicleParams
 from auv_plant.rosio import (FIN_NAMES, QOS_LOCKSTEP, TOPICS, LeanSpinner, ParamError, StartupError,
@@ -126,7 +126,7 @@ class PlantNode:
         x = p.state_list()
         n, e, d, phi, theta, psi, u, v, w, pr, qr, rr = x[:12]
         alpha, omega = x[12:16], x[16:20]
-        qx, qy, qz, qw = euler_ned_to_quaternion_enu(phi, theta, psi).tolist()
+        qx, qy, qz, qw = quaternion_enu_from_euler_ned(phi, theta, psi)
         odom = self.m_odom
         ns_to_stamp(t_ns, odom.header.stamp)
         pos = odom.pose.pose.position

@@ -7,6 +7,7 @@ cores never import it.
 from __future__ import annotations
 
 import math
+import os
 import sys
 import time
 from collections.abc import Callable, Iterable, Sequence
@@ -241,9 +242,17 @@ def run_node(factory: Callable[[], Any], args: Sequence[str] | None = None) -> i
 
     rclpy.init(args=list(args) if args is not None else None)
     app = None
+    profile_dir = os.environ.get('AUV_SIL_PROFILE')  # benchmarks: cProfile each node's run()
     try:
         app = factory()
-        return int(app.run())
+        if not profile_dir:
+            return int(app.run())
+        import cProfile
+        prof = cProfile.Profile()
+        try:
+            return int(prof.runcall(app.run))
+        finally:
+            prof.dump_stats(os.path.join(profile_dir, f'{app.node.get_name()}.prof'))
     except (ParamError, StartupError) as err:
         print(f'ERROR: {err}', file=sys.stderr, flush=True)
         return 2

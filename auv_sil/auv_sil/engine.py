@@ -23,7 +23,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from auv_controller.controller import IntegratedController
-from auv_plant.frames import euler_ned_to_quaternion_enu, quaternion_enu_to_euler_ned
+from auv_plant.frames import quaternion_enu_from_euler_ned, quaternion_enu_to_euler_ned
 from auv_plant.model import Plant
 from auv_waves.loads import HullWaveLoads
 from auv_waves.motion import BackwardDifference
@@ -57,7 +57,7 @@ def build_cores(s: Scenario) -> Cores:
 
 def imu_attitude(phi: float, theta: float, psi: float) -> tuple[float, float, float]:
     """The attitude a controller reads back from the IMU's REP-103 quaternion (rad, NED/FRD)."""
-    return quaternion_enu_to_euler_ned(euler_ned_to_quaternion_enu(phi, theta, psi))
+    return quaternion_enu_to_euler_ned(quaternion_enu_from_euler_ned(phi, theta, psi))
 
 
 @dataclass
@@ -106,10 +106,8 @@ def run(s: Scenario, *, record: bool = False) -> RunResult:
     t0 = time.perf_counter()
     for k in range(n):
         t = k * tc
-        eta = plant.eta
-        nu = plant.nu
-        alpha = plant.alpha
-        omega = plant.omega
+        x = plant.state_list()
+        eta, nu, alpha, omega = x[0:6], x[6:12], x[12:16], x[16:20]
         phi_log[k] = eta[3]
         theta_log[k] = eta[4]
         wave = waves.wrench(t, eta, nu, motion.update(nu))
