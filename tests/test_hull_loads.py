@@ -324,3 +324,20 @@ def test_bad_dt_and_params_raise_one_line() -> None:
         HullWaveLoads(WaveParams(), 0.6)  # w_max = 5.94 rad/s, Nyquist needs dt < 0.53 s
     with pytest.raises(WaveParamError, match=r"^R = 0\.0 m is out of range"):
         HullWaveLoads(WaveParams(R=0.0), 0.01)
+
+
+def test_wrench_and_elevation_share_one_evaluation_of_the_sea():
+    """The wave node's combined call: the same wrench bit for bit, the elevation to rounding."""
+    from auv_waves.loads import HullWaveLoads
+    from auv_waves.params import WaveParams
+
+    model = HullWaveLoads(WaveParams(encounter_deg=45.0, seed=3), 1e-3)
+    rng = np.random.default_rng(5)
+    for k in range(20):
+        t = 0.37 * k
+        eta = [1.832 * t, 0.1 * k, 5.0 + 0.01 * k, 0.01, -0.02, 0.0]
+        nu = [1.832, *rng.normal(scale=0.05, size=5)]
+        nd = rng.normal(scale=0.1, size=6)
+        w, zeta = model.wrench_and_elevation(t, eta, nu, nd)
+        assert np.array_equal(w, model.wrench(t, eta, nu, nd))
+        assert zeta == pytest.approx(float(model.elevation(t, eta[0], eta[1])), abs=1e-12)

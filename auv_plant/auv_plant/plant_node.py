@@ -121,7 +121,8 @@ class PlantNode:
 
     # ------------------------------------------------------------------ outputs
     def publish_state(self, t_ns: int) -> None:
-        """Publish odometry, IMU and fin state of the current plant state, then the clock."""
+        """Publish odometry (the wave node's input, the longest reply), fin state and IMU (the
+        controller steps on the later of the two), then the clock."""
         p = self.plant
         x = p.state_list()
         n, e, d, phi, theta, psi, u, v, w, pr, qr, rr = x[:12]
@@ -138,6 +139,12 @@ class PlantNode:
         ang.x, ang.y, ang.z = pr, -qr, -rr
         self.pub_odom.publish(odom)
 
+        fins = self.m_fins
+        fins.header.stamp = odom.header.stamp
+        fins.position = alpha
+        fins.velocity = omega
+        self.pub_fins.publish(fins)
+
         imu = self.m_imu
         imu.header.stamp = odom.header.stamp
         imu.orientation = ori
@@ -145,12 +152,6 @@ class PlantNode:
         fx, fy, fz = self._specific_force(phi, theta, u, v, w, pr, qr, rr)
         imu.linear_acceleration.x, imu.linear_acceleration.y, imu.linear_acceleration.z = fx, -fy, -fz
         self.pub_imu.publish(imu)
-
-        fins = self.m_fins
-        fins.header.stamp = odom.header.stamp
-        fins.position = alpha
-        fins.velocity = omega
-        self.pub_fins.publish(fins)
 
         ns_to_stamp(t_ns, self.m_clock.clock)
         self.pub_clock.publish(self.m_clock)
@@ -209,6 +210,7 @@ class PlantNode:
         log = node.get_logger()
         log.info(f'lockstep start: Tc = {self.tc * 1e3:g} ms, {n_steps if n_steps >= 0 else "unbounded"} steps')
         wall0 = time.monotonic()
+        self._cpu0 = time.process_time()
         next_progress = self.progress_s
         k = 0
         tc, tc_ns = self.tc, self.tc_ns
@@ -229,7 +231,8 @@ class PlantNode:
             wall = time.monotonic() - wall0
         finally:
             self._drain()
-        print(f'DONE steps={k} sim_s={k * tc:.3f} wall_s={wall:.3f} rtf={k * tc / max(wall, 1e-9):.3f}', flush=True)
+        print(f'DONE steps={k} sim_s={k * tc:.3f} wall_s={wall:.3f} rtf={k * tc / max(wall, 1e-9):.3f} '
+              f'cpu_s={time.process_time() - self._cpu0:.3f}', flush=True)
         return 0
 
     def _drain(self) -> None:

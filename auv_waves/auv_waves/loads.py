@@ -231,6 +231,7 @@ class HullWaveLoads:
             np.stack([np.concatenate([w, w]), -np.concatenate([k, k]),
                       np.concatenate([eps, eps - 0.5 * math.pi])], axis=1))  # (2N, 3)
         self._mk2 = -np.concatenate([k, k])
+        self._amp_elev = np.ascontiguousarray(amp, dtype=np.float64)  # zeta = sum a_i cos(al_i) [4]
         self._cb, self._sb = math.cos(beta), math.sin(beta)
         self._odometry = params.phase_reference is PhaseReference.ODOMETRY
         self._track_rate = params.speed * math.cos(gamma)  # dX0/dt on the nominal track (m/s)
@@ -250,8 +251,9 @@ class HullWaveLoads:
         return self._A_body.copy()
 
     # ------------------------------------------------------------------ evaluation
-    def _x(self, t: float, eta: ArrayLike, nu: ArrayLike, nu_dot: ArrayLike) -> NDArray[np.float64]:
-        """(2N + 12,) [e^{-k d} cos al | e^{-k d} sin al | nu | nu_dot], al = w t - k X0 + eps."""
+    def _x(self, t: float, eta: ArrayLike, nu: ArrayLike, nu_dot: ArrayLike, *, elevation: bool = False):
+        """(2N + 12,) [e^{-k d} cos al | e^{-k d} sin al | nu | nu_dot], al = w t - k X0 + eps;
+        with ``elevation``, also the surface elevation sum a_i cos al_i (m) at (n, e)."""
         if self._odometry:
             X0 = eta[0] * self._cb + eta[1] * self._sb  # type: ignore[index]
         else:
@@ -261,10 +263,29 @@ class HullWaveLoads:
         c = x[:n2]
         np.dot(self._M3, (t, X0, 1.0), out=c)
         np.cos(c, out=c)
+        zeta = float(self._amp_elev @ c[:self._n]) if elevation else 0.0
         c *= np.exp(self._mk2 * eta[2])  # type: ignore[index]
         x[n2:n2 + 6] = nu
         x[n2 + 6:] = nu_dot
-        return x
+        return (x, zeta) if elevation else x
+
+    def _wrench_of(self, x: NDArray[np.float64]) -> NDArray[np.float64]:
+        y = self._W @ x
+        v = y[6:]
+        v += self._b0
+        return y[:6] + self._T @ (v * np.abs(v))
+
+    def wrench_and_elevation(
+        self, t: float, eta: ArrayLike, nu: ArrayLike, nu_dot: ArrayLike
+    ) -> tuple[NDArray[np.float64], float]:
+        """:meth:`wrench` and the surface elevation zeta (m, up) [4] at the vehicle's north/east
+        position, from the same component phases (one evaluation of the sea per step).
+
+        The wrench is bit-identical to :meth:`wrench`; the elevation equals
+        ``elevation(t, eta[0], eta[1])`` to rounding (the wave node publishes it).
+        """
+        x, zeta = self._x(t, eta, nu, nu_dot, elevation=True)
+        return self._wrench_of(x), zeta
 
     def wrench(
         self, t: float, eta: ArrayLike, nu: ArrayLike, nu_dot: ArrayLike
@@ -282,10 +303,7 @@ class HullWaveLoads:
         Returns:
             (6,) float64, a new array. Same inputs give bit-identical output.
         """
-        y = self._W @ self._x(t, eta, nu, nu_dot)
-        v = y[6:]
-        v += self._b0
-        return y[:6] + self._T @ (v * np.abs(v))
+        return self._wrench_of(self._x(t, eta, nu, nu_dot))
 
     def wrench_parts(
         self, t: float, eta: ArrayLike, nu: ArrayLike, nu_dot: ArrayLike

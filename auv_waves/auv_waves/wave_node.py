@@ -99,7 +99,8 @@ class WaveNode:
         phi, theta, psi = quaternion_enu_to_euler_ned((ori.x, ori.y, ori.z, ori.w))
         eta = [pos.y, pos.x, -pos.z, phi, theta, psi]  # ENU -> NED
         nu = [lin.x, -lin.y, -lin.z, ang.x, -ang.y, -ang.z]  # body FLU -> FRD
-        w = self.loads.wrench(t, eta, nu, self.motion.update(nu)).tolist()
+        wrench, zeta = self.loads.wrench_and_elevation(t, eta, nu, self.motion.update(nu))
+        w = wrench.tolist()
         m = self.m_wrench
         m.header.stamp = msg.header.stamp
         f, tq = m.wrench.force, m.wrench.torque
@@ -108,7 +109,7 @@ class WaveNode:
         self.pub_wrench.publish(m)
         e = self.m_elev
         e.header.stamp = msg.header.stamp
-        e.elevation = float(self.loads.elevation(t, eta[0], eta[1]))
+        e.elevation = zeta
         self.pub_elev.publish(e)
         self.replies += 1
 
