@@ -93,6 +93,32 @@ def _body_map(r: NDArray[np.float64]) -> NDArray[np.float64]:
     return J
 
 
+_MAX_QUADRATURE_TERMS = 2.0e7  # (points x components) of the inertia precompute: ~1 GB at most
+
+
+def _quadrature_size(geom: HullGeometry, kmax: float, wmax: float, n: int) -> tuple[int, int, int]:
+    """Volume quadrature (axial, radial, azimuth points) that resolves the shortest wave
+    k_max on the hull; WaveParamError if the precompute would be unreasonably large."""
+    nx = max(16, math.ceil(kmax * geom.a) + 12)
+    rmax = max(geom.R, geom.c)
+    nr = max(8, math.ceil(kmax * rmax) + 6)
+    nphi = max(16, 2 * math.ceil(kmax * rmax) + 12)
+    if nx * nr * nphi * n > _MAX_QUADRATURE_TERMS:
+        raise WaveParamError(
+            f"the sea's shortest waves ({2.0 * math.pi / kmax:.3g} m, w = {wmax:.3g} rad/s) need a hull "
+            f"quadrature of {nx * nr * nphi} points x {n} components; allowed: at most "
+            f"{_MAX_QUADRATURE_TERMS:.0e} terms (raise T1, lower w_max or n_components)")
+    return nx, nr, nphi
+
+
+def check_size(params: WaveParams) -> None:
+    """Raise WaveParamError (one line) if ``params`` would need an unreasonably large hull
+    quadrature; cheap, so scenario validation can run it before any process starts."""
+    _, w_hi = params.resolved_band()
+    k_hi = w_hi * w_hi / params.g
+    _quadrature_size(HullGeometry(params.R, params.L, params.height), k_hi, w_hi, params.n_components)
+
+
 def _sinhc(u: NDArray[np.float64]) -> NDArray[np.float64]:
     """sinh(u)/u, 1 at u = 0."""
     out = np.ones_like(u)
@@ -152,11 +178,7 @@ class HullWaveLoads:
         geom = self.geometry
 
         # ---- inertia [12]: volume integrals of the acceleration, per component
-        kmax = float(np.max(k))
-        nx = max(16, math.ceil(kmax * geom.a) + 12)
-        rmax = max(geom.R, geom.c)
-        nr = max(8, math.ceil(kmax * rmax) + 6)
-        nphi = max(16, 2 * math.ceil(kmax * rmax) + 12)
+        nx, nr, nphi = _quadrature_size(geom, float(np.max(k)), float(np.max(w)), n)
         rv, wv = volume_quadrature(geom, nx, nr, nphi)
         xi = rv[:, 0] * cg + rv[:, 1] * sg
         att = np.exp(-k[:, None] * rv[None, :, 2]) * wv[None, :]  # (N, P) e^{-k z} dV
