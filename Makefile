@@ -2,7 +2,7 @@
 # Both do the whole set-up first (tools/setup.sh: pinned venv, wheel fix, colcon build);
 # the set-up is idempotent and takes about a second when nothing changed.
 SHELL := /bin/bash
-RUN_ARGS ?=
+RUN_ARGS ?= --duration 20 --transient 5
 PYTEST_ARGS ?=
 
 .PHONY: setup test run experiment bench
@@ -17,6 +17,7 @@ test: setup
 run: setup
 	@bash tools/with-env.sh python -m auv_sil.cli campaign $(RUN_ARGS)
 
-# The same experiment in-process (no DDS), both disturbance modes.
+# The same experiment in-process (no DDS), both disturbance modes, documented record length.
+EXPERIMENT_ARGS ?=
 experiment: setup
-	@bash tools/with-env.sh python -m auv_sil.cli experiment $(RUN_ARGS)
+	@bash tools/with-env.sh python -m auv_sil.cli experiment $(EXPERIMENT_ARGS)

@@ -1,0 +1,6 @@
+# Recorder node defaults (ros2 run auv_sil recorder_node --ros-args --params-file recorder.yaml -p output:=DIR).
+/**:
+  ros__parameters:
+    use_sim_time: true
+    output: ''                    # the new bag directory (required; never overwritten)
+    drain_s: 0.3                  # after a stop signal, quiet time that ends the drain (s)

@@ -1,0 +1,42 @@
+"""Each node starts alone from its shipped YAML (what `ros2 run <pkg> <exe> --params-file` does),
+declares its parameters, and ends cleanly on SIGINT."""
+from __future__ import annotations
+
+import os
+import pathlib
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+from auv_sil.runner import find_executable
+
+REPO = pathlib.Path(__file__).resolve().parents[1]
+NODES = [
+    ('auv_plant', 'plant_node', 'auv_plant/config/plant.yaml', []),
+    ('auv_waves', 'wave_node', 'auv_waves/config/waves.yaml', []),
+    ('auv_controller', 'controller_node', 'auv_controller/config/controller.yaml', []),
+    ('auv_sil', 'recorder_node', 'auv_sil/config/recorder.yaml', ['-p', 'output:={tmp}/bag']),
+]
+
+
+@pytest.mark.parametrize('pkg,exe,yaml_file,extra', NODES, ids=[n[1] for n in NODES])
+def test_node_starts_from_its_yaml_and_stops_on_sigint(pkg, exe, yaml_file, extra, ros_env, tmp_path):
+    argv = [sys.executable, str(find_executable(pkg, exe)), '--ros-args', '--params-file', str(REPO / yaml_file),
+            *[a.format(tmp=tmp_path) for a in extra]]
+    proc = subprocess.Popen(argv, env=ros_env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    try:
+        time.sleep(3.0)  # import, declare parameters, create the graph; it then waits for peers
+        assert proc.poll() is None, proc.communicate(timeout=10)[0]
+        proc.send_signal(signal.SIGINT)
+        out, _ = proc.communicate(timeout=20)
+    finally:
+        if proc.poll() is None:
+            proc.kill()
+            proc.wait(timeout=10)
+    assert proc.returncode == 0, out
+    assert 'Traceback' not in out and 'ERROR' not in out, out
+    if exe == 'recorder_node':
+        assert (tmp_path / 'bag' / 'metadata.yaml').is_file()
