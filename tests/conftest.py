@@ -11,25 +11,28 @@ import pytest
 REPO = pathlib.Path(__file__).resolve().parents[1]
 sys.path.insert(0, str(REPO / 'tests'))
 
-# Domain ids 1..100 are handed out round-robin from a per-process start, so that two test
-# sessions on one machine are unlikely to share one, and no two tests of a session do.
 _DOMAINS = itertools.count((os.getpid() * 7) % 50)
 
 
 def next_domain_id() -> int:
-    """A ROS_DOMAIN_ID for one test (1..100)."""
+    """A ROS_DOMAIN_ID (1..100) for a process that exits at once (no lock held): bad-input
+    tests whose nodes never join the graph. Tests whose nodes talk use ``ros_env``."""
     return 1 + next(_DOMAINS) % 100
 
 
 @pytest.fixture
-def ros_env(monkeypatch: pytest.MonkeyPatch) -> dict[str, str]:
+def ros_env(monkeypatch: pytest.MonkeyPatch):
     """Environment of one integration test: its own domain, localhost-only discovery.
 
-    Applied to this process (for in-test rclpy contexts) and returned for child processes.
+    The domain id is claimed with the runner's lock files (``auv_sil.runner.claim_domain``),
+    so no other test, run or test session on this machine uses it at the same time. Applied
+    to this process (for in-test rclpy contexts) and returned for child processes.
     """
-    domain = str(next_domain_id())
-    monkeypatch.setenv('ROS_DOMAIN_ID', domain)
-    monkeypatch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
-    monkeypatch.delenv('ROS_LOCALHOST_ONLY', raising=False)
-    monkeypatch.delenv('ROS_STATIC_PEERS', raising=False)
-    return dict(os.environ)
+    from auv_sil.runner import claim_domain
+
+    with claim_domain() as domain:
+        monkeypatch.setenv('ROS_DOMAIN_ID', str(domain))
+        monkeypatch.setenv('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+        monkeypatch.delenv('ROS_LOCALHOST_ONLY', raising=False)
+        monkeypatch.delenv('ROS_STATIC_PEERS', raising=False)
+        yield dict(os.environ)

@@ -24,12 +24,11 @@ from __future__ import annotations
 import math
 import sys
 
-import rclpy
 from auv_plant.fins import FinParams
 from auv_plant.frames import quaternion_enu_to_euler_ned
 from auv_plant.params import VehicleParams
 from auv_plant.rosio import (QOS_LOCKSTEP, TOPICS, LeanSpinner, ParamError, declare, ns_to_stamp,
-                             parse_counts, run_node, stamp_to_ns, wait_for_matches)
+                             parse_counts, run_node, stamp_to_ns, stop_requested, wait_for_matches)
 from auv_stab_msgs.msg import ControllerState, FinRateCommand
 from geometry_msgs.msg import WrenchStamped
 from rclpy.node import Node
@@ -259,14 +258,17 @@ class ControllerNode:
 
     def run(self) -> int:
         """Sample trigger: a lean loop over the subscriptions. Timer trigger: an executor."""
-        ctx = self.node.context
         if self.trigger == 'sample':
             spin = self.spinner.spin_once
-            while ctx.ok():
-                spin(0.5)
+            while not stop_requested():
+                spin(0.1)
             return 0
+        from rclpy.executors import SingleThreadedExecutor
         self.node.create_timer(self.params.T, self._on_timer)
-        rclpy.spin(self.node)
+        executor = SingleThreadedExecutor(context=self.node.context)
+        executor.add_node(self.node)
+        while not stop_requested():
+            executor.spin_once(timeout_sec=0.1)
         return 0
 
 

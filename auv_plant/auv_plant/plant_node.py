@@ -34,7 +34,8 @@ from auv_plant.frames import quaternion_enu_from_euler_ned
 from auv_plant.model import Plant, PlantParams
 from auv_plant.params import PlantError, VehicleParams
 from auv_plant.rosio import (FIN_NAMES, QOS_LOCKSTEP, TOPICS, LeanSpinner, ParamError, StartupError,
-                             declare, ns_to_stamp, parse_counts, run_node, stamp_to_ns, wait_for_matches)
+                             declare, ns_to_stamp, parse_counts, run_node, stamp_to_ns, stop_requested,
+                             wait_for_matches)
 
 __all__ = ['PlantNode', 'main']
 
@@ -100,6 +101,18 @@ class PlantNode:
         self._wrench: dict[int, list[float]] = {}
         self.sub_cmd = node.create_subscription(FinRateCommand, TOPICS['fins_cmd'], self._on_cmd, qos)
         self.sub_wrench = node.create_subscription(WrenchStamped, TOPICS['wrench'], self._on_wrench, qos)
+        # The plant is the clock's source: with use_sim_time its own sim clock is set directly
+        # from each /clock it publishes, not by taking its own message back over DDS (which
+        # costs a delivery and a take per step). rclpy offers no public hook: this uses the
+        # node's TimeSource as rclpy's own /clock callback does.
+        self._time_source = getattr(node, '_time_source', None)
+        if self._time_source is not None and self._time_source.ros_time_is_active:
+            sub = getattr(self._time_source, '_clock_sub', None)
+            if sub is not None:
+                node.destroy_subscription(sub)
+                self._time_source._clock_sub = None
+        else:
+            self._time_source = None
         self.spinner = LeanSpinner(node)
         # Messages are built once and refilled every step.
         self.m_clock, self.m_imu, self.m_odom, self.m_fins = Clock(), Imu(), Odometry(), JointState()
@@ -155,6 +168,8 @@ class PlantNode:
 
         ns_to_stamp(t_ns, self.m_clock.clock)
         self.pub_clock.publish(self.m_clock)
+        if self._time_source is not None:
+            self._time_source.clock_callback(self.m_clock)
 
     def _specific_force(self, phi, theta, u, v, w, p, q, r) -> tuple[float, float, float]:
         """Accelerometer reading at the origin, body FRD (m/s^2): v_dot + omega x v - R^T g."""
@@ -170,7 +185,6 @@ class PlantNode:
         need_cmd, need_w = self.wait_cmd, self.wait_waves
         deadline = time.monotonic() + (self.startup_timeout if t_ns == 0 else self.lockstep_timeout)
         spin = self.spinner.spin_once
-        ctx = self.node.context
         while (need_cmd and t_ns not in self._cmd) or (need_w and t_ns not in self._wrench):
             left = deadline - time.monotonic()
             if left <= 0.0:
@@ -185,9 +199,9 @@ class PlantNode:
                 raise StartupError(f'plant: no {" and ".join(missing)} stamped t = {t_ns * 1e-9:.3f} s within '
                                    f'{self.lockstep_timeout if t_ns else self.startup_timeout:g} s '
                                    f'(lockstep_timeout_s); stopping')
-            if not ctx.ok():
+            if stop_requested():
                 raise KeyboardInterrupt
-            spin(min(left, 0.5))
+            spin(min(left, 0.1))
         cmd = self._cmd.pop(t_ns, None) if need_cmd else [0.0] * 4
         wrench = self._wrench.pop(t_ns, None) if need_w else [0.0] * 6
         if cmd is None:
@@ -216,6 +230,8 @@ class PlantNode:
         tc, tc_ns = self.tc, self.tc_ns
         try:
             while n_steps < 0 or k < n_steps:
+                if stop_requested():
+                    raise KeyboardInterrupt
                 t_ns = k * tc_ns
                 self.publish_state(t_ns)
                 cmd, wrench = self._wait_inputs(t_ns)
@@ -229,21 +245,13 @@ class PlantNode:
             # The final state t_N, so that the record covers the whole duration.
             self.publish_state(k * tc_ns)
             wall = time.monotonic() - wall0
-        finally:
-            self._drain()
+        except KeyboardInterrupt:
+            wall = time.monotonic() - wall0
+            print(f'STOPPED steps={k} sim_s={k * tc:.3f} (stop signal)', flush=True)
+            return 0
         print(f'DONE steps={k} sim_s={k * tc:.3f} wall_s={wall:.3f} rtf={k * tc / max(wall, 1e-9):.3f} '
               f'cpu_s={time.process_time() - self._cpu0:.3f}', flush=True)
         return 0
-
-    def _drain(self) -> None:
-        """Let every reader acknowledge what was published (bounded), so the bag gets it all."""
-        from rclpy.duration import Duration
-        for pub in (self.pub_odom, self.pub_imu, self.pub_fins, self.pub_clock):
-            try:
-                pub.wait_for_all_acked(Duration(seconds=5.0))
-            except Exception:  # noqa: BLE001 - context already shut down
-                pass
-
 
 def main(args: list[str] | None = None) -> int:
     """Entry point (``ros2 run auv_plant plant_node``)."""

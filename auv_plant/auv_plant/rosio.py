@@ -8,7 +8,9 @@ from __future__ import annotations
 
 import math
 import os
+import signal
 import sys
+import threading
 import time
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
@@ -21,7 +23,7 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 __all__ = ['TOPICS', 'QOS_LOCKSTEP', 'FIN_NAMES', 'ParamError', 'StartupError', 'declare', 'stamp_to_ns',
-           'ns_to_stamp', 'set_stamp', 'LeanSpinner', 'parse_counts', 'wait_for_matches', 'run_node']
+           'ns_to_stamp', 'set_stamp', 'LeanSpinner', 'parse_counts', 'wait_for_matches', 'run_node', 'STOP', 'stop_requested', 'drain_publishers']
 
 #: The topic contract (README, "Topics"). Values are the default names; every node lets
 #: them be remapped with the usual ``--ros-args -r old:=new``.
@@ -214,6 +216,8 @@ def wait_for_matches(node: Node, publishers: dict[str, Any], required_subs: dict
                 missing.append(f'{topic} has {have} of {n} writers')
         if not missing:
             return
+        if STOP.is_set():
+            raise KeyboardInterrupt
         if time.monotonic() > end:
             raise StartupError(f'{node.get_name()}: graph not ready after {timeout:g} s: ' + '; '.join(missing))
         if spin is not None:
@@ -230,35 +234,69 @@ class NodeExit:
     message: str = ''
 
 
-def run_node(factory: Callable[[], Any], args: Sequence[str] | None = None) -> int:
-    """The Jazzy ``main()`` shape for the bench's nodes: init, build, run, clean up.
+#: Set by SIGINT / SIGTERM in a node started by :func:`run_node`; the nodes' loops end on it.
+STOP = threading.Event()
 
-    ``factory()`` builds the node object (it must expose ``node`` and ``run() -> int``).
-    Bad parameters and start-up failures print one ``ERROR:`` line and exit 2; SIGINT /
-    SIGTERM end the run cleanly (exit 0 unless the node says otherwise).
+
+def stop_requested() -> bool:
+    """True once SIGINT or SIGTERM arrived (the node should finish its step and drain)."""
+    return STOP.is_set()
+
+
+def drain_publishers(node: Node, timeout_s: float) -> None:
+    """Wait (bounded) until every reader acknowledged what this node published.
+
+    A node that exits with unacknowledged samples loses them for slow readers (the recorder),
+    so every node drains before it exits.
+    """
+    from rclpy.duration import Duration
+    end = time.monotonic() + timeout_s
+    for pub in list(node.publishers):
+        left = end - time.monotonic()
+        if left <= 0.0:
+            break
+        try:
+            pub.wait_for_all_acked(Duration(nanoseconds=int(left * 1e9)))
+        except Exception:  # noqa: BLE001 - context already shut down
+            pass
+
+
+def run_node(factory: Callable[[], Any], args: Sequence[str] | None = None, *,
+             drain_s: float = 5.0) -> int:
+    """The ``main()`` of the bench's nodes: init, build, run, drain, clean up.
+
+    ``factory()`` builds the node object (it must expose ``node`` and ``run() -> int``;
+    ``run`` returns when :func:`stop_requested`). rclpy's own signal handlers are replaced by
+    one that sets :data:`STOP`: the node finishes its current step, then every publisher
+    waits (at most ``drain_s``) for its readers' acknowledgements, so a stop signal never
+    loses the last messages. Bad parameters and start-up failures print one ``ERROR:`` line
+    and exit 2; a stop signal ends the run with exit 0 unless the node says otherwise.
     """
     import rclpy
-    from rclpy.executors import ExternalShutdownException
+    from rclpy.signals import SignalHandlerOptions
 
-    rclpy.init(args=list(args) if args is not None else None)
+    rclpy.init(args=list(args) if args is not None else None, signal_handler_options=SignalHandlerOptions.NO)
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, lambda *_: STOP.set())
     app = None
     profile_dir = os.environ.get('AUV_SIL_PROFILE')  # benchmarks: cProfile each node's run()
     try:
         app = factory()
         if not profile_dir:
-            return int(app.run())
-        import cProfile
-        prof = cProfile.Profile()
-        try:
-            return int(prof.runcall(app.run))
-        finally:
-            prof.dump_stats(os.path.join(profile_dir, f'{app.node.get_name()}.prof'))
+            code = int(app.run())
+        else:
+            import cProfile
+            prof = cProfile.Profile()
+            try:
+                code = int(prof.runcall(app.run))
+            finally:
+                prof.dump_stats(os.path.join(profile_dir, f'{app.node.get_name()}.prof'))
+        drain_publishers(app.node, drain_s)
+        return code
     except (ParamError, StartupError) as err:
         print(f'ERROR: {err}', file=sys.stderr, flush=True)
         return 2
-    except (KeyboardInterrupt, ExternalShutdownException):
-        if app is not None and hasattr(app, 'on_shutdown'):
-            app.on_shutdown()
+    except KeyboardInterrupt:
         return 0
     finally:
         if app is not None:

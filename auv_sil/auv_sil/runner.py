@@ -70,6 +70,23 @@ class GraphOptions:
     wave_source: str = 'model'  # 'model': the wave node; 'replay:<bag>': recorded wave loads
     extra_params: dict[str, dict[str, object]] = field(default_factory=dict)  # role -> overrides
 
+    def validate(self) -> GraphOptions:
+        """Check the options before anything is created; RunFailed (one line) on a bad one."""
+        if self.domain_id is not None and (isinstance(self.domain_id, bool) or not isinstance(self.domain_id, int)
+                                           or not 0 <= self.domain_id <= 101):
+            raise RunFailed(f'domain_id = {self.domain_id!r} is out of range; allowed: 0 <= domain_id <= 101 '
+                            f'(ROS 2 domain ids safe on Linux), or none to claim a free one')
+        for name, low, high in (('startup_timeout_s', 0.0, 3600.0), ('lockstep_timeout_s', 0.001, 3600.0),
+                                ('progress_interval_s', 0.0, 1.0e6), ('poll_s', 0.001, 2.0)):
+            value = getattr(self, name)
+            if isinstance(value, bool) or not isinstance(value, (int, float)) or not low <= value <= high:
+                raise RunFailed(f'{name} = {value!r} is out of range; allowed: {low:g} <= {name} <= {high:g} s')
+        if self.on_timeout not in ('stop', 'hold'):
+            raise RunFailed(f'on_timeout = {self.on_timeout!r} is not allowed; allowed: stop, hold')
+        if not (self.wave_source == 'model' or self.wave_source.startswith('replay:')):
+            raise RunFailed(f'wave_source = {self.wave_source!r} is not allowed; allowed: model, replay:<bag>')
+        return self
+
 
 @dataclass
 class GraphRun:
@@ -84,6 +101,8 @@ class GraphRun:
     rtf: float
     exit_codes: dict[str, int | None]
     row: ResultRow | None = None
+    cpu_s: dict[str, float] = field(default_factory=dict)  # CPU time (user + system) per node, s
+    noticed_at: float | None = None  # time.monotonic() when the runner noticed the failure (None: ok)
 
 
 # ---------------------------------------------------------------------- configuration
@@ -114,8 +133,8 @@ def node_parameters(s: Scenario, *, bag_dir: pathlib.Path, options: GraphOptions
                   'lockstep_timeout_s': float(options.lockstep_timeout_s), 'on_timeout': options.on_timeout,
                   'progress_interval_s': float(options.progress_interval_s),
                   # readers: odom (waves, recorder), imu and fin state (controller, recorder),
-                  # clock (recorder and the sim-time clock of every node, the plant's own too)
-                  'required_subscribers': ['/auv/odom=2', '/auv/imu=2', '/auv/fins/state=2', '/clock=4']},
+                  # clock (the recorder and the sim-time clocks of the wave node and controller)
+                  'required_subscribers': ['/auv/odom=2', '/auv/imu=2', '/auv/fins/state=2', '/clock=3']},
     }
     for role, extra in options.extra_params.items():
         params.setdefault(role, {}).update(extra)
@@ -159,17 +178,32 @@ def claim_domain(domain_id: int | None = None) -> Iterator[int]:
 
 def check_output_dir(bag_dir: pathlib.Path, duration_s: float) -> None:
     """Refuse an existing run folder, an unwritable parent, or a disk too full for the bag."""
-    if bag_dir.exists():
-        raise RunFailed(f'{bag_dir} already exists; a recorded run is never overwritten (choose another --out '
-                        f'or remove it)')
+    for path in (bag_dir, bag_dir.with_name(bag_dir.name + '.run')):
+        if path.exists():
+            raise RunFailed(f'{path} already exists; a recorded run is never overwritten (choose another --out '
+                            f'or remove it)')
     parent = bag_dir.parent
-    parent.mkdir(parents=True, exist_ok=True)
-    if not os.access(parent, os.W_OK | os.X_OK):
-        raise RunFailed(f'{parent} is not writable')
+    try:  # os.access() says yes to root on any folder: create and remove a probe file instead
+        parent.mkdir(parents=True, exist_ok=True)
+        fd, probe = tempfile.mkstemp(prefix='.write-probe-', dir=parent)
+        os.close(fd)
+        os.unlink(probe)
+    except OSError as err:
+        raise RunFailed(f'{parent} is not writable ({err.strerror}); allowed: a folder this user can write '
+                        f'(choose another --out)') from err
     need = int(MIN_FREE_BYTES_PER_SIM_S * duration_s) + 10_000_000
     free = shutil.disk_usage(parent).free
     if free < need:
         raise RunFailed(f'{parent} has {free / 1e6:.1f} MB free; this run needs about {need / 1e6:.1f} MB')
+
+
+def _cpu_seconds(pid: int) -> float:
+    """User + system CPU time of a live process (s), from /proc (nan where unavailable)."""
+    try:
+        fields = pathlib.Path(f'/proc/{pid}/stat').read_text().rsplit(')', 1)[1].split()
+        return (int(fields[11]) + int(fields[12])) / os.sysconf('SC_CLK_TCK')
+    except (OSError, IndexError, ValueError):
+        return float('nan')
 
 
 def graph_env(domain: int, network: bool) -> dict[str, str]:
@@ -195,6 +229,7 @@ class _Child:
         self.proc = subprocess.Popen(argv, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                                      stdin=subprocess.DEVNULL, text=True, bufsize=1, start_new_session=True)
         self.last_error = ''
+        self.signalled = False
         self._thread = threading.Thread(target=self._pump, args=(on_line,), daemon=True)
         self._thread.start()
 
@@ -208,11 +243,17 @@ class _Child:
             on_line(self.role, text)
         self.log.flush()
 
-    def stop(self, sig: int = signal.SIGINT, timeout: float = 10.0) -> int | None:
-        """Signal the process (group) and wait; escalate to SIGKILL after ``timeout``."""
-        if self.proc.poll() is None:
+    def interrupt(self, sig: int = signal.SIGINT) -> None:
+        """Signal the process (group) once, without waiting."""
+        if self.proc.poll() is None and not self.signalled:
+            self.signalled = True
             with contextlib.suppress(ProcessLookupError):
                 os.killpg(self.proc.pid, sig)
+
+    def stop(self, sig: int = signal.SIGINT, timeout: float = 10.0) -> int | None:
+        """Signal the process (group) unless done already, and wait; escalate to SIGKILL after ``timeout``."""
+        if self.proc.poll() is None:
+            self.interrupt(sig)
             try:
                 self.proc.wait(timeout=timeout)
             except subprocess.TimeoutExpired:
@@ -236,7 +277,7 @@ def run_graph(s: Scenario, bag_dir: pathlib.Path, options: GraphOptions | None =
     for problems found before any process starts (output folder, executables, domain);
     a failure during the run is returned as ``status = 'failed'`` with the reason.
     """
-    options = options or GraphOptions()
+    options = (options or GraphOptions()).validate()
     s.validate()
     bag_dir = pathlib.Path(bag_dir).absolute()
     check_output_dir(bag_dir, s.duration_s)
@@ -264,18 +305,24 @@ def run_graph(s: Scenario, bag_dir: pathlib.Path, options: GraphOptions | None =
         elif role == 'plant' and (text.startswith('PROGRESS') or text.startswith('DONE')):
             fields = dict(kv.split('=', 1) for kv in text.split()[1:] if '=' in kv)
             state['sim'], state['wall'], state['rtf'] = (float(fields.get(k, 0.0)) for k in ('sim_s', 'wall_s', 'rtf'))
+            if 'cpu_s' in fields:
+                cpu['plant'] = float(fields['cpu_s'])
             state['done'] = text.startswith('DONE')
             if progress is not None:
                 progress(state['sim'], state['wall'], state['rtf'])
 
     children: dict[str, _Child] = {}
+    cpu: dict[str, float] = {}
     status, reason = 'ok', ''
     t0 = time.monotonic()
     interrupted: list[int] = []
+    stopping: list[bool] = []
+    noticed: list[float] = []
 
     def on_signal(signum, _frame):
         interrupted.append(signum)
-        raise _Interrupted()
+        if len(interrupted) == 1 and not stopping:  # later signals must not cut the clean-up short
+            raise _Interrupted()
 
     old = {sig: signal.signal(sig, on_signal) for sig in (signal.SIGINT, signal.SIGTERM)} \
         if threading.current_thread() is threading.main_thread() else {}
@@ -317,11 +364,20 @@ def run_graph(s: Scenario, bag_dir: pathlib.Path, options: GraphOptions | None =
                         break
                     time.sleep(options.poll_s)
             except RunFailed as err:
+                noticed.append(time.monotonic())
                 status, reason = 'failed', str(err)
             except _Interrupted:
+                noticed.append(time.monotonic())
                 status, reason = 'failed', f'interrupted by signal {interrupted[-1]}'
             finally:
-                # Stop the responders, then close the bag (the recorder drains what it holds).
+                stopping.append(True)
+                for role, child in children.items():
+                    if role != 'plant' and child.proc.poll() is None:
+                        cpu[role] = _cpu_seconds(child.proc.pid)
+                # Stop the responders (all at once), then close the bag (the recorder drains what it holds).
+                for role in ('plant', 'waves', 'controller'):
+                    if role in children:
+                        children[role].interrupt(signal.SIGINT)
                 for role in ('plant', 'waves', 'controller'):
                     if role in children:
                         rc = children[role].stop(signal.SIGINT, timeout=10.0)
@@ -334,7 +390,8 @@ def run_graph(s: Scenario, bag_dir: pathlib.Path, options: GraphOptions | None =
             signal.signal(sig, handler)
     wall = time.monotonic() - t0
     run = GraphRun(scenario=s, bag=bag_dir, status=status, reason=reason, wall_s=wall, sim_s=state['sim'],
-                   rtf=state['rtf'], exit_codes={r: c.proc.returncode for r, c in children.items()})
+                   rtf=state['rtf'], exit_codes={r: c.proc.returncode for r, c in children.items()},
+                   noticed_at=noticed[0] if noticed else None, cpu_s=cpu)
     if interrupted:
         raise KeyboardInterrupt(reason)
     return run

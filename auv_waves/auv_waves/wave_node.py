@@ -13,7 +13,7 @@ import time
 
 from auv_plant.frames import quaternion_enu_to_euler_ned
 from auv_plant.rosio import (QOS_LOCKSTEP, TOPICS, LeanSpinner, ParamError, declare, ns_to_stamp,
-                             parse_counts, run_node, stamp_to_ns, wait_for_matches)
+                             parse_counts, run_node, stamp_to_ns, stop_requested, wait_for_matches)
 from auv_stab_msgs.msg import WaveElevation
 from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
@@ -114,21 +114,11 @@ class WaveNode:
         self.replies += 1
 
     def run(self) -> int:
-        """Reply to every odometry message until shut down."""
-        ctx = self.node.context
+        """Reply to every odometry message until a stop signal."""
         spin = self.spinner.spin_once
-        while ctx.ok():
-            spin(0.5)
+        while not stop_requested():
+            spin(0.1)
         return 0
-
-    def on_shutdown(self) -> None:
-        """Let the readers acknowledge the last replies (bounded)."""
-        from rclpy.duration import Duration
-        for pub in (self.pub_wrench, self.pub_elev):
-            try:
-                pub.wait_for_all_acked(Duration(seconds=2.0))
-            except Exception:  # noqa: BLE001 - context already shut down
-                pass
 
 
 def main(args: list[str] | None = None) -> int:
