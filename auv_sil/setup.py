@@ -25,6 +25,7 @@ setup(
         'console_scripts': [
             'recorder_node = auv_sil.recorder_node:main',
             'sil = auv_sil.cli:main',
+            'wave_replay_node = auv_sil.wave_replay_node:main',
         ],
     },
 )

@@ -124,11 +124,14 @@ def _print_progress(prefix: str):
 def cmd_run(args: argparse.Namespace) -> int:
     """One scenario through the node graph."""
     from auv_sil.results import format_tables, write_csv
-    from auv_sil.runner import run_graph
+    from auv_sil.runner import RunFailed, run_graph
 
     s = _base_scenario(args)
     out = pathlib.Path(args.out)
     bag = out / (args.name or s.label)
+    if (out / f'{bag.name}.csv').exists():
+        raise RunFailed(f'{out / (bag.name + ".csv")} already exists; a recorded run is never overwritten '
+                        f'(choose another --out or --name)')
     run = run_graph(s, bag, _graph_options(args), progress=_print_progress('run 1/1'))
     row = _graph_row(run)
     write_csv(out / f'{bag.name}.csv', [row])
@@ -177,6 +180,144 @@ def cmd_campaign(args: argparse.Namespace) -> int:
     return 1 if failed else 0
 
 
+# ---------------------------------------------------------------------- report, replay, play (issue 5)
+def _bag_error_types() -> tuple[type[Exception], ...]:
+    from auv_sil.bag import BagError
+    from auv_sil.replay import ReplayError
+    from auv_sil.report import ReportError
+    return BagError, ReportError, ReplayError
+
+
+def cmd_report(args: argparse.Namespace) -> int:
+    """Statistics, efficiencies and Tables II/III with 95 % CIs of recorded bags; plots beside them."""
+    from auv_sil.plots import PLOT_TOPICS, report_plots
+    from auv_sil.report import build_report, format_runs, format_tables_ci, write_report_csv
+
+    errors = _bag_error_types()
+    try:
+        rep = build_report(args.paths, transient_s=args.transient_s,
+                           optional_topics=() if args.no_plots else PLOT_TOPICS)
+    except errors as err:
+        print(f'ERROR: {err}', file=sys.stderr)
+        return 2
+    if rep.runs:
+        print(format_runs(rep))
+        tables = format_tables_ci(rep)
+        if tables:
+            print(tables)
+        if args.csv:
+            write_report_csv(pathlib.Path(args.csv), rep)
+            print(f'\nreport CSV: {args.csv}')
+        if not args.no_plots:
+            plots, notes = report_plots(rep, args.plot_dir)
+            for note in notes:
+                print(f'note: {note}')
+            print(f'\n{len(plots)} plots: ' + ', '.join(str(p.path) for p in plots))
+    sys.stdout.flush()
+    for line in rep.errors:
+        print(f'ERROR: {line}', file=sys.stderr)
+    for r in rep.truncated:
+        print(f'ERROR: {r.bag}: bag is truncated (not closed by the recorder, {r.lost_bytes} B lost at the cut); '
+              f'the report covers t = 0 .. {r.t_end:.3f} s of it', file=sys.stderr)
+    return 0 if rep.ok and rep.runs else 2
+
+
+def cmd_replay(args: argparse.Namespace) -> int:
+    """A recorded bag's sea against the (changed) controller, through the node graph, to a new bag."""
+    from auv_sil.replay import parse_node_params, run_replay
+    from auv_sil.report import bag_root
+    from auv_sil.results import write_csv
+
+    errors = _bag_error_types()
+    out = pathlib.Path(args.out)
+    try:
+        name = args.name or f'{bag_root(pathlib.Path(args.bag)).name}_replay'
+        if (out / f'{name}.csv').exists():
+            from auv_sil.runner import RunFailed
+            raise RunFailed(f'{out / (name + ".csv")} already exists; a recorded run is never overwritten '
+                            f'(choose another --out or --name)')
+        res = run_replay(args.bag, out / name, overrides=_scenario_overrides(args.set or []),
+                         node_params=parse_node_params(args.param or []), options=_graph_options(args),
+                         progress=_print_progress('replay'))
+    except errors as err:
+        print(f'ERROR: {err}', file=sys.stderr)
+        return 2
+    run = res.run
+    row = _graph_row(run)
+    row.extra['replay_of'] = str(res.source)
+    write_csv(out / f'{name}.csv', [row])
+    if row.stats is not None:
+        st = row.stats
+        print(f'roll var {st.roll_var_deg2:.6g} deg^2 (std {st.roll_std_deg:.4g} deg), pitch var '
+              f'{st.pitch_var_deg2:.6g} deg^2 (std {st.pitch_std_deg:.4g} deg) '
+              f'over t >= {res.scenario.transient_s:g} s')
+    w = res.wrench
+    identical = w is not None and w.n_common == w.n_b and w.n_equal == w.n_common and w.n_b > 0
+    if w is not None:
+        print(f'/waves/wrench: {w.n_equal} of {w.n_b} replayed payloads identical to the recorded ones'
+              + ('' if w.first_difference_s is None else f'; first difference at t = {w.first_difference_s:.3f} s'))
+    print(f'{run.status}: {run.sim_s:.2f} s simulated in {run.wall_s:.1f} s wall (RTF {run.rtf:.2f}); bag {run.bag}'
+          + (f'; {run.reason}' if run.reason else ''))
+    if run.status != 'ok':
+        print(f'ERROR: replay failed: {run.reason}', file=sys.stderr)
+        return 1
+    if not identical:
+        print('ERROR: the replayed wave loads differ from the recorded ones', file=sys.stderr)
+        return 1
+    return 0
+
+
+def cmd_play(args: argparse.Namespace) -> int:
+    """Play a bag onto live topics (this shell's ROS domain), paced by log time at --rate."""
+    from auv_sil.replay import play
+
+    try:
+        res = play(args.bag, rate=args.rate, topics=args.topics, delay_s=args.delay,
+                   wait_subscribers=args.wait_subscribers, wait_timeout_s=args.wait_timeout)
+    except _bag_error_types() as err:
+        print(f'ERROR: {err}', file=sys.stderr)
+        return 2
+    print(f'played {res.messages} messages on {len(res.topics)} topics, {res.bag_span_s:.3f} s of the bag in '
+          f'{res.wall_s:.2f} s wall (rate {args.rate:g})')
+    for note in res.notes:
+        print(f'note: {note}')
+    return 0
+
+
+def _add_bag_commands(sub, scenario_args, graph_args) -> None:
+    """The report, replay and play subcommands."""
+    p = sub.add_parser('report', help='statistics, efficiency and Tables II/III with 95 %% CIs of recorded bags')
+    p.add_argument('paths', nargs='+', metavar='BAG|FOLDER', help='bag directories, .mcap files or campaign folders')
+    p.add_argument('--transient', dest='transient_s', type=float, default=None,
+                   help='start of the statistics window, s (default: the run\'s, from its results CSV)')
+    p.add_argument('--csv', default=None, help='also write one row per run to this CSV file')
+    p.add_argument('--no-plots', action='store_true', help='no PNG plots')
+    p.add_argument('--plot-dir', default=None, help='folder for the PNGs (default: beside the bags)')
+    p.set_defaults(func=cmd_report)
+
+    p = sub.add_parser('replay', help="a bag's recorded sea against the (changed) controller, to a new bag")
+    p.add_argument('bag', help='the recorded bag')
+    p.add_argument('--set', action='append', metavar='KEY=VALUE',
+                   help='change a scenario field (not the sea: H13, T1, n_components, seed, encounter_deg, '
+                        'moment_arms)')
+    p.add_argument('--param', action='append', metavar='ROLE.NAME=VALUE',
+                   help='extra ROS parameter of a node, e.g. controller.gains.k1=2.0')
+    p.add_argument('--out', default='bags', help='folder that receives the new bag')
+    p.add_argument('--name', help='new bag folder name (default: <bag>_replay)')
+    graph_args(p)
+    p.set_defaults(func=cmd_replay)
+
+    p = sub.add_parser('play', help='play a bag onto live topics at a chosen rate (for other tools)')
+    p.add_argument('bag', help='the bag to play')
+    p.add_argument('--rate', type=float, default=1.0, help='playback speed, x real time of the log times')
+    p.add_argument('--topics', nargs='+', default=None, help='topics to play (default: all)')
+    p.add_argument('--delay', type=float, default=0.0, help='wait this long before the first message, s')
+    p.add_argument('--wait-subscribers', type=int, default=0, metavar='N',
+                   help='before playing, wait until every topic has N subscribers')
+    p.add_argument('--wait-timeout', type=float, default=10.0, help='deadline of --wait-subscribers, s')
+    p.set_defaults(func=cmd_play)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog='sil', description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest='command', required=True)
@@ -215,6 +356,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument('--disturbance', choices=['both', 'feedforward', 'none'], default='feedforward')
     p.add_argument('--out', default=None, help='campaign folder (default: bags/campaign-<time>)')
     p.set_defaults(func=cmd_campaign)
+    _add_bag_commands(sub, scenario_args, graph_args)
     return parser
 
 
