@@ -202,9 +202,8 @@ class ControllerNode:
             st.righting_moment_roll, st.righting_moment_pitch = out.M_roll_des, out.M_pitch_des
             st.saturated = bool(out.saturated)
         else:
-            safe_alpha = [a if -math.inf < a < math.inf else 0.0 for a in alpha]
-            safe_omega = [w if -math.inf < w < math.inf else 0.0 for w in omega]
-            rates = safe_command(safe_alpha, safe_omega, self.safe_rate, self.params.T)
+            # safe_command handles non-finite fin states itself (such a fin is commanded 0)
+            rates = safe_command(alpha, omega, self.safe_rate, self.params.T)
             st.righting_moment_roll = st.righting_moment_pitch = 0.0
             st.saturated = False
         self._report_fault(fault)

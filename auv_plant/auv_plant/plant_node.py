@@ -53,6 +53,10 @@ class PlantNode:
         self.duration = d('duration_s', 10.0, 'simulated time to run, then exit (0: run until stopped)',
                           unit='s', low=0.0, high=1.0e6)
         depth = d('depth_m', 5.0, 'initial depth of the hull axis h_B', unit='m', low=0.0, high=1.0e4)
+        half = d('hull_half_height_m', 0.5, "hull half-height (the wave model's R)", unit='m', low=0.01, high=10.0)
+        if depth <= half:
+            raise ParamError(f'parameter depth_m = {depth:g} m puts the hull through the surface; '
+                             f'allowed: > {half:g} m (hull_half_height_m) .. 10000 m')
         roll0 = d('initial_roll_deg', 0.0, 'initial roll angle (FRD, starboard down +)', unit='deg',
                   low=-60.0, high=60.0)
         pitch0 = d('initial_pitch_deg', 0.0, 'initial pitch angle (FRD, bow up +)', unit='deg',

@@ -291,7 +291,8 @@ def run_node(factory: Callable[[], Any], args: Sequence[str] | None = None, *,
                 code = int(prof.runcall(app.run))
             finally:
                 prof.dump_stats(os.path.join(profile_dir, f'{app.node.get_name()}.prof'))
-        drain_publishers(app.node, drain_s)
+        # After a stop signal a reader may be dead and never acknowledge: drain briefly.
+        drain_publishers(app.node, min(drain_s, 2.0) if stop_requested() else drain_s)
         return code
     except (ParamError, StartupError) as err:
         print(f'ERROR: {err}', file=sys.stderr, flush=True)

@@ -154,8 +154,9 @@ def cmd_campaign(args: argparse.Namespace) -> int:
     dists = _disturbances(args.disturbance)
     scenarios = paper_scenarios(base, dists)
     out = pathlib.Path(args.out)
-    if out.exists() and any(out.iterdir()):
-        raise RunFailed(f'{out} already holds runs; a campaign never overwrites one (choose another --out)')
+    if out.exists() and (not out.is_dir() or any(out.iterdir())):
+        raise RunFailed(f'{out} already exists and is not an empty folder; a campaign never overwrites a run '
+                        f'(choose another --out)')
     rows = []
     import time as _t
     t0 = _t.monotonic()

@@ -21,6 +21,7 @@ import time
 
 import rclpy
 from auv_plant.rosio import QOS_LOCKSTEP, TOPIC_TYPES, LeanSpinner, ParamError, declare
+from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
@@ -115,7 +116,12 @@ class RecorderNode:
 
 def main(args: list[str] | None = None) -> int:
     """Entry point (``ros2 run auv_sil recorder_node``)."""
-    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    try:
+        rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
+    except _rclpy.RCLError as err:  # malformed --ros-args (rcl has logged its own line too)
+        print(f'ERROR: bad --ros-args: {str(err).splitlines()[0]}; allowed: -p NAME:=VALUE, --params-file FILE',
+              file=sys.stderr, flush=True)
+        return 2
     app = None
     try:
         app = RecorderNode()

@@ -24,6 +24,7 @@ from auv_plant.actuator import ActuatorMode, ActuatorParams
 from auv_plant.fins import FinParams
 from auv_plant.model import PlantParams
 from auv_plant.params import PlantParamError, VehicleParams
+from auv_waves.loads import check_size as check_wave_size
 from auv_waves.params import MomentArms, WaveError, WaveParams
 
 __all__ = ['Scenario', 'ScenarioError', 'CoreParams', 'core_params', 'ControlMode', 'Disturbance',
@@ -142,13 +143,14 @@ class Scenario:
         _check_real('duration_s', self.duration_s, low=0.0, high=1.0e6, unit='s')
         if abs(self.duration_s * self.control_rate_hz - self.n_steps) > 1e-6:
             raise ScenarioError(f'duration_s = {self.duration_s:g} s is not a whole number of control '
-                                f'periods of {self.control_period:g} s')
+                                f'periods; allowed: n * {self.control_period:g} s, n = 1, 2, ...')
         _check_real('transient_s', self.transient_s, low=0.0, high=self.duration_s, unit='s',
                     low_open=False)
         # Deeper checks by the cores themselves (hull half-height, etc.).
         try:
             params = core_params(self)
             params.waves.validate()
+            check_wave_size(params.waves)
             params.plant.validate()
             params.controller.validate()
         except (WaveError, PlantParamError, ControllerError) as err:
@@ -199,40 +201,40 @@ def _convert(name: str, annotation: Any, value: Any) -> Any:
                                 f'{", ".join(m.name.lower() for m in enum_type)}')
     if text.startswith('int'):
         if isinstance(value, bool) or not isinstance(value, (int, str)):
-            raise ScenarioError(f'{name} = {value!r} is not an integer')
+            raise ScenarioError(f'{name} = {value!r} is not an integer; allowed: a whole number')
         try:
             return int(value)
         except ValueError as err:
-            raise ScenarioError(f'{name} = {value!r} is not an integer') from err
+            raise ScenarioError(f'{name} = {value!r} is not an integer; allowed: a whole number') from err
     if text.startswith('float'):
         if value is None or (isinstance(value, str) and value.strip().lower() in ('none', 'null', '')):
             if 'None' in text:
                 return None
-            raise ScenarioError(f'{name} = {value!r} is not a number')
+            raise ScenarioError(f'{name} = {value!r} is not a number; allowed: a number')
         if isinstance(value, bool):
-            raise ScenarioError(f'{name} = {value!r} is not a number')
+            raise ScenarioError(f'{name} = {value!r} is not a number; allowed: a number')
         try:
             return float(value)
         except (TypeError, ValueError) as err:
-            raise ScenarioError(f'{name} = {value!r} is not a number') from err
+            raise ScenarioError(f'{name} = {value!r} is not a number; allowed: a number') from err
     return value
 
 
 def _check_real(name: str, value: Any, *, low: float | None = None, high: float | None = None,
                 unit: str = '', low_open: bool = True, high_open: bool = True) -> None:
+    lo = '' if low is None else f'{low:g} {"<" if low_open else "<="} '
+    hi = '' if high is None else f' {"<" if high_open else "<="} {high:g}'
     if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
-        raise ScenarioError(f'{name} = {value!r} is not a finite number')
+        raise ScenarioError(f'{name} = {value!r} is not a finite number; allowed: {lo}{name}{hi}')
     lo_ok = low is None or (value > low if low_open else value >= low)
     hi_ok = high is None or (value < high if high_open else value <= high)
     if not (lo_ok and hi_ok):
-        lo = '' if low is None else f'{low:g} {"<" if low_open else "<="} '
-        hi = '' if high is None else f' {"<" if high_open else "<="} {high:g}'
         raise ScenarioError(f'{name} = {value:g} {unit} is out of range; allowed: {lo}{name}{hi}'.replace('  ', ' '))
 
 
 def _check_int(name: str, value: Any, *, low: int, high: int) -> None:
     if isinstance(value, bool) or not isinstance(value, int):
-        raise ScenarioError(f'{name} = {value!r} is not an integer')
+        raise ScenarioError(f'{name} = {value!r} is not an integer; allowed: {low} <= {name} <= {high}')
     if not low <= value <= high:
         raise ScenarioError(f'{name} = {value} is out of range; allowed: {low} <= {name} <= {high}')
 
