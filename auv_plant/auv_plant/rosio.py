@@ -275,7 +275,12 @@ def run_node(factory: Callable[[], Any], args: Sequence[str] | None = None, *,
     import rclpy
     from rclpy.signals import SignalHandlerOptions
 
-    rclpy.init(args=list(args) if args is not None else None, signal_handler_options=SignalHandlerOptions.NO)
+    try:
+        rclpy.init(args=list(args) if args is not None else None, signal_handler_options=SignalHandlerOptions.NO)
+    except _rclpy.RCLError as err:  # malformed --ros-args (rcl has logged its own line too)
+        print(f'ERROR: bad --ros-args: {str(err).splitlines()[0]}; allowed: -p NAME:=VALUE, --params-file FILE',
+              file=sys.stderr, flush=True)
+        return 2
     for sig in (signal.SIGINT, signal.SIGTERM):
         signal.signal(sig, lambda *_: STOP.set())
     app = None

@@ -14,16 +14,12 @@ from __future__ import annotations
 
 import importlib
 import pathlib
-import signal
 import struct
 import sys
 import time
 
-import rclpy
-from auv_plant.rosio import QOS_LOCKSTEP, TOPIC_TYPES, LeanSpinner, ParamError, declare
-from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
+from auv_plant.rosio import QOS_LOCKSTEP, TOPIC_TYPES, LeanSpinner, ParamError, declare, run_node, stop_requested
 from rclpy.node import Node
-from rclpy.signals import SignalHandlerOptions
 
 from auv_sil.bag import BagError, BagWriter, QosProfile
 
@@ -78,7 +74,6 @@ class RecorderNode:
             self.writer.add_topic(topic, type_name, [qos])
             node.create_subscription(classes[topic], topic, self._make_cb(topic), QOS_LOCKSTEP, raw=True)
         self.spinner = LeanSpinner(node)
-        self._stop = False
         self.last_ns = 0
 
     def _make_cb(self, topic: str):
@@ -93,16 +88,12 @@ class RecorderNode:
                 self.last_ns = t
         return cb
 
-    def request_stop(self, *_args) -> None:
-        """Signal handler: finish after the drain."""
-        self._stop = True
-
     def run(self) -> int:
         print(f'READY recorder {len(self.topics)} topics', flush=True)
         spin = self.spinner.spin_once
         try:
-            while not self._stop:
-                spin(0.2)
+            while not stop_requested():
+                spin(0.1)
             quiet_until = time.monotonic() + self.drain_s
             while time.monotonic() < quiet_until:
                 if spin(0.05):
@@ -116,25 +107,7 @@ class RecorderNode:
 
 def main(args: list[str] | None = None) -> int:
     """Entry point (``ros2 run auv_sil recorder_node``)."""
-    try:
-        rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-    except _rclpy.RCLError as err:  # malformed --ros-args (rcl has logged its own line too)
-        print(f'ERROR: bad --ros-args: {str(err).splitlines()[0]}; allowed: -p NAME:=VALUE, --params-file FILE',
-              file=sys.stderr, flush=True)
-        return 2
-    app = None
-    try:
-        app = RecorderNode()
-        signal.signal(signal.SIGINT, app.request_stop)
-        signal.signal(signal.SIGTERM, app.request_stop)
-        return app.run()
-    except ParamError as err:
-        print(f'ERROR: {err}', file=sys.stderr, flush=True)
-        return 2
-    finally:
-        if app is not None:
-            app.node.destroy_node()
-        rclpy.try_shutdown()
+    return run_node(RecorderNode, args)
 
 
 if __name__ == '__main__':

@@ -15,18 +15,14 @@ Parameters (the wave node's timing ones, as the runner passes them): ``use_sim_t
 """
 from __future__ import annotations
 
-import signal
 import sys
 
-import rclpy
-from auv_plant.rosio import (QOS_LOCKSTEP, TOPICS, LeanSpinner, ParamError, StartupError, declare, parse_counts,
-                             wait_for_matches)
+from auv_plant.rosio import (QOS_LOCKSTEP, TOPICS, LeanSpinner, ParamError, declare, parse_counts, run_node,
+                             stop_requested, wait_for_matches)
 from auv_stab_msgs.msg import WaveElevation
 from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
-from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
-from rclpy.signals import SignalHandlerOptions
 
 from auv_sil.bag import BagError
 from auv_sil.replay import ELEVATION, WRENCH, RecordedWaves, ReplayError, cdr_stamp_ns
@@ -62,7 +58,6 @@ class WaveReplayNode:
         node.create_subscription(Odometry, TOPICS['odom'], self._on_odom, QOS_LOCKSTEP, raw=True)
         self.spinner = LeanSpinner(node)
         self._matched = not self.required
-        self._stop = False
         self.replies = 0
 
     def _on_odom(self, raw: bytes) -> None:
@@ -77,56 +72,25 @@ class WaveReplayNode:
                 self.pub[topic].publish(data)
         self.replies += 1
 
-    def request_stop(self, *_args) -> None:
-        """Signal handler: stop replying, then let the readers acknowledge what was sent."""
-        self._stop = True
-
     def run(self) -> int:
-        """Reply to every odometry message until stopped; 2 on a stamp the bag lacks.
+        """Reply to every odometry message until a stop signal; 2 on a stamp the bag lacks.
 
-        On SIGINT/SIGTERM the node waits (bounded, 5 s) until every reader has acknowledged
-        every reply, so the recorder gets the last ones too, then returns 0.
+        ``run_node`` then drains the publishers (every reader acknowledges every reply), so
+        the recorder gets the last ones too.
         """
-        from rclpy.duration import Duration
-
-        ctx = self.node.context
         spin = self.spinner.spin_once
         try:
-            while ctx.ok() and not self._stop:
-                spin(0.2)
+            while not stop_requested():
+                spin(0.1)
         except ReplayError as err:
             print(f'ERROR: {err}', file=sys.stderr, flush=True)
             return 2
-        for pub in self.pub.values():
-            try:
-                pub.wait_for_all_acked(Duration(seconds=5.0))
-            except Exception:  # noqa: BLE001 - context already shut down
-                pass
         return 0
 
 
 def main(args: list[str] | None = None) -> int:
-    """Entry point (``ros2 run auv_sil wave_replay_node``).
-
-    The Jazzy main() shape, with rclpy's signal handlers off (as the recorder): a stop
-    signal ends the loop and the replies are drained before the context goes down.
-    """
-    rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
-    app = None
-    try:
-        app = WaveReplayNode()
-        signal.signal(signal.SIGINT, app.request_stop)
-        signal.signal(signal.SIGTERM, app.request_stop)
-        return app.run()
-    except (ParamError, StartupError) as err:
-        print(f'ERROR: {err}', file=sys.stderr, flush=True)
-        return 2
-    except (KeyboardInterrupt, ExternalShutdownException):
-        return 0
-    finally:
-        if app is not None:
-            app.node.destroy_node()
-        rclpy.try_shutdown()
+    """Entry point (``ros2 run auv_sil wave_replay_node``)."""
+    return run_node(WaveReplayNode, args)
 
 
 if __name__ == '__main__':
