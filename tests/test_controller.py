@@ -539,3 +539,176 @@ def test_safe_command_returns_fins_to_neutral_within_rate_limit() -> None:
     assert nasty[0] == 0.0 and nasty[1] == 0.0
     assert safe_command([1.0] * 4, [0.0] * 4, math.nan, T) == (0.0,) * 4
     assert all(math.isfinite(c) for c in safe_command([1.0] * 4, [0.0] * 4, 1.0, math.nan))
+
+
+# --------------------------------------------------------------------------- model terms
+# ModelTerms.PAPER / FULL: the inversion [40]/[47] with the body velocities v, w and the
+# accelerations v_dot, w_dot, r_dot supplied by the caller (docs/controller_findings.md).
+COUPLED = dict(v=0.07, w=-0.04, vdot=0.15, wdot=-0.2, rdot=0.03)
+
+
+def test_model_terms_default_parse_and_validate() -> None:
+    from auv_controller.params import ModelTerms
+
+    assert ControllerParams().model_terms is ModelTerms.MEASURED
+    p = ControllerParams.from_mapping({"model_terms": "paper"})
+    assert p.model_terms is ModelTerms.PAPER
+    assert ModelTerms.parse("FULL") is ModelTerms.FULL
+    assert ModelTerms.parse(0) is ModelTerms.MEASURED
+    with pytest.raises(ControllerParamError, match="^model_terms = 'dvl'"):
+        ControllerParams.from_mapping({"model_terms": "dvl"})
+    with pytest.raises(ControllerParamError, match="^model_terms"):
+        bad = dataclasses.replace(ControllerParams(), model_terms="paper")  # type: ignore[arg-type]
+        bad.validate()
+
+
+def test_measured_ignores_body_velocity_inputs() -> None:
+    """MEASURED (default): v, w and the accelerations change nothing, bit for bit."""
+    a = IntegratedController(ControllerParams(), VEHICLE, FINS)
+    b = IntegratedController(ControllerParams(), VEHICLE, FINS)
+    for k in range(200):
+        t = k * T
+        args = (t, 0.1 * math.sin(t), 0.05, 0.02, -0.01, 0.003, [0.1] * 4, [0.2] * 4,
+                [0.0, 500.0, 300.0, 40.0, -80.0, 3.0])
+        assert a.step(*args) == b.step(*args, **COUPLED)  # type: ignore[arg-type]
+
+
+def test_paper_terms_are_eq_40_and_47_as_printed() -> None:
+    """PAPER adds exactly the printed terms of [34] and [41] to the MEASURED moments."""
+    from auv_controller.params import ModelTerms
+
+    v = VEHICLE
+    args = (2.5, 0.08, -0.04, 0.03, 0.02, 0.01, [0.2, -0.1, 0.2, -0.1], [0.8, -1.2, 0.8, -1.2],
+            [10.0, 20.0, 30.0, 400.0, -900.0, 5.0])
+    base = IntegratedController(ControllerParams(), v, FINS).step(*args)  # type: ignore[arg-type]
+    pap = IntegratedController(
+        ControllerParams(model_terms=ModelTerms.PAPER), v, FINS
+    ).step(*args, **COUPLED)  # type: ignore[arg-type]
+    u = v.U0
+    c = COUPLED
+    roll_terms = (v.q(5) * v.Krdot * c["rdot"] + v.q(4) * v.Kvdot * c["vdot"]
+                  + v.q(3) * v.Kv * u * c["v"])
+    pitch_terms = v.q(4) * v.Mwdot * c["wdot"] + v.q(3) * v.Mw * u * c["w"]
+    assert (pap.s1, pap.s2, pap.eps1, pap.eps2) == (base.s1, base.s2, base.eps1, base.eps2)
+    assert pap.M_roll_des == pytest.approx(base.M_roll_des - roll_terms, rel=1e-12, abs=1e-9)
+    assert pap.M_pitch_des == pytest.approx(base.M_pitch_des - pitch_terms, rel=1e-12, abs=1e-9)
+
+
+def test_full_terms_invert_the_plant_rows_exactly() -> None:
+    """FULL is the plant's roll row of [2] and pitch row of [3] solved for the fin moment:
+    with the same state and accelerations, the plant's p_dot and q_dot are the desired
+    [39] and [46] (rel 1e-12), using auv_plant's own matrices."""
+    from auv_controller.params import ModelTerms
+
+    vp = VEHICLE
+    t, phi, th, p, q, r = 2.5, 0.08, -0.04, 0.03, 0.02, 0.01
+    ww = [10.0, 20.0, 30.0, 400.0, -900.0, 5.0]
+    ctl = IntegratedController(ControllerParams(model_terms=ModelTerms.FULL), vp, FINS)
+    out = ctl.step(t, phi, th, p, q, r, [0.2, -0.1, 0.2, -0.1], [0.8, -1.2, 0.8, -1.2], ww,
+                   **COUPLED)
+    pr = ctl.params
+    phidd = desired_acceleration(out.s1, p, t, out.eps1, pr.alpha1, pr.beta1, pr.k1, pr.C_roll)
+    thdd = desired_acceleration(out.s2, q, t, out.eps2, pr.alpha2, pr.beta2, pr.k2, pr.C_pitch)
+    a, b = vp.lateral_matrices()
+    c, d = vp.vertical_matrices()
+    u, zgw, cv = vp.U0, vp.zG * vp.W, COUPLED
+    # row 2 of [2]: a21 vdot + a22 pdot + a23 rdot
+    #               = u (b21 v + b22 p + b23 r) + K - zG W cos(th) sin(phi)
+    pdot = (u * (b[1][0] * cv["v"] + b[1][1] * p + b[1][2] * r) + ww[3] + out.M_roll_des
+            - zgw * math.cos(th) * math.sin(phi) - a[1][0] * cv["vdot"]
+            - a[1][2] * cv["rdot"]) / a[1][1]
+    # row 2 of [3]: c21 wdot + c22 qdot = u (d21 w + d22 q) + M - zG W sin(th)
+    qdot = (u * (d[1][0] * cv["w"] + d[1][1] * q) + ww[4] + out.M_pitch_des
+            - zgw * math.sin(th) - c[1][0] * cv["wdot"]) / c[1][1]
+    assert pdot == pytest.approx(phidd, rel=1e-12, abs=1e-15)
+    assert qdot == pytest.approx(thdd, rel=1e-12, abs=1e-15)
+
+
+@pytest.mark.parametrize("terms", ["PAPER", "FULL"])
+def test_step_matches_reference_functions_with_model_terms(terms: str) -> None:
+    from auv_controller.params import ModelTerms
+
+    mt = ModelTerms[terms]
+    ctl = IntegratedController(ControllerParams(model_terms=mt), VEHICLE, FINS)
+    ww = [10.0, 20.0, 30.0, 400.0, -900.0, 5.0]
+    t, phi, th, p, q, r = 2.5, 0.08, -0.04, 0.03, 0.02, 0.01
+    out = ctl.step(t, phi, th, p, q, r, [0.2, -0.1, 0.2, -0.1], [0.8, -1.2, 0.8, -1.2], ww,
+                   **COUPLED)
+    pr = ctl.params
+    phidd = desired_acceleration(out.s1, p, t, out.eps1, pr.alpha1, pr.beta1, pr.k1, pr.C_roll)
+    thdd = desired_acceleration(out.s2, q, t, out.eps2, pr.alpha2, pr.beta2, pr.k2, pr.C_pitch)
+    c = COUPLED
+    m_r = roll_righting_moment(phidd, phi, p, r, VEHICLE, ww[3], terms=mt, theta=th, v=c["v"],
+                               vdot=c["vdot"], rdot=c["rdot"])
+    m_p = pitch_righting_moment(thdd, th, q, VEHICLE, ww[4], terms=mt, w=c["w"], wdot=c["wdot"])
+    assert out.M_roll_des == pytest.approx(m_r, rel=1e-13)
+    assert out.M_pitch_des == pytest.approx(m_p, rel=1e-13)
+
+
+@pytest.mark.parametrize("missing", ["v", "w", "vdot", "wdot", "rdot"])
+def test_coupled_terms_need_all_inputs_and_keep_state(missing: str) -> None:
+    from auv_controller.params import ModelTerms
+
+    params = ControllerParams(model_terms=ModelTerms.PAPER)
+    a = IntegratedController(params, VEHICLE, FINS)
+    b = IntegratedController(params, VEHICLE, FINS)
+    args = (0.0, 0.1, 0.05, 0.0, 0.0, 0.0, [0.0] * 4, [0.0] * 4, [0.0] * 6)
+    kw = {k: val for k, val in COUPLED.items() if k != missing}
+    with pytest.raises(ControllerInputError, match=f"^{missing} = None"):
+        a.step(*args, **kw)  # type: ignore[arg-type]
+    with pytest.raises(ControllerInputError, match=f"^{missing} = nan") as err:
+        a.step(*args, **kw, **{missing: math.nan})  # type: ignore[arg-type]
+    assert "\n" not in str(err.value)
+    good = (0.001, 0.1, 0.05, 0.01, 0.0, 0.0, [0.0] * 4, [0.0] * 4, [0.0] * 6)
+    assert a.step(*good, **COUPLED) == b.step(*good, **COUPLED)  # type: ignore[arg-type]
+
+
+def synthetic_wave(t: float) -> tuple[float, float, float, float, float, float]:
+    """Sway and heave forces (N) of the size the hull loads give at 5 m (std 1-2 kN) and
+    small roll/pitch moments (N m): the coupling, not K and M, dominates."""
+    return (0.0, 1500.0 * math.sin(1.2 * t) + 900.0 * math.sin(1.9 * t + 0.4),
+            2000.0 * math.sin(1.1 * t + 0.2) + 800.0 * math.sin(2.0 * t),
+            20.0 * math.sin(1.5 * t + 1.0), 200.0 * math.sin(1.4 * t), 0.0)
+
+
+def run_coupled(mode: ControlMode, terms: object, n: int = 20000) -> np.ndarray:
+    """auv_plant's coupled [2]/[3] plant, ideal actuator, depth 5 m, synthetic wave wrench W_k
+    applied and W_{k-1} fed forward (conventions.md). v, w are the plant's and the
+    accelerations are the backward differences of the last period (plant.mean_acceleration).
+    Returns the (roll, pitch) variance (rad^2) for t >= 5 s."""
+    pp = PlantParams(actuator=ActuatorParams(mode=ActuatorMode.IDEAL))
+    plant = Plant(pp, eta0=[0.0, 0.0, 5.0, 0.0, 0.0, 0.0])
+    params = ControllerParams(mode=mode, model_terms=terms)  # type: ignore[arg-type]
+    ctl = IntegratedController(params, pp.vehicle, pp.fins)
+    prev = (0.0,) * 6
+    rec = np.empty((n, 2))
+    for k in range(n):
+        t = k * T
+        x = plant.state_list()
+        acc = plant.mean_acceleration
+        out = ctl.step(t, x[3], x[4], x[9], x[10], x[11], x[12:16], x[16:20], prev,
+                       v=x[7], w=x[8], vdot=acc[1], wdot=acc[2], rdot=acc[5])
+        wk = synthetic_wave(t)
+        plant.step(out.omega_cmd, wk, T)
+        prev = wk
+        rec[k] = x[3], x[4]
+    return rec[np.arange(n) * T >= 5.0].var(axis=0)
+
+
+def test_coupled_plant_needs_the_v_w_terms() -> None:
+    """On the coupled plant under a sway/heave force (20 s, statistics from 5 s), with the
+    wave K, M fed forward. Measured (20 s): MEASURED roll efficiency -220 %, pitch -13 %;
+    PAPER roll +8 %, pitch +99.5 %; FULL roll +98.3 %, pitch +99.4 %. Asserted with margin:
+    MEASURED makes roll worse than no control (var > 2 x OFF) and does not reduce pitch
+    (< 10 %); PAPER reduces pitch > 98 % but roll < 50 % (it lacks m zG v_dot); FULL
+    reduces roll > 95 % and pitch > 98 %."""
+    from auv_controller.params import ModelTerms
+
+    off = run_coupled(ControlMode.OFF, ModelTerms.MEASURED)
+    eff = {
+        mt: 1.0 - run_coupled(ControlMode.INTEGRATED, mt) / off
+        for mt in (ModelTerms.MEASURED, ModelTerms.PAPER, ModelTerms.FULL)
+    }
+    assert eff[ModelTerms.MEASURED][0] < -1.0 and eff[ModelTerms.MEASURED][1] < 0.10
+    assert eff[ModelTerms.PAPER][1] > 0.98 and eff[ModelTerms.PAPER][0] < 0.50
+    assert eff[ModelTerms.FULL][0] > 0.95 and eff[ModelTerms.FULL][1] > 0.98

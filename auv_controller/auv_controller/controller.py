@@ -3,6 +3,9 @@ fin-pair allocation [48-49], one call per control period T.
 
 Inputs are only what a real vehicle measures: attitude (phi, theta, psi), body rates
 (p, q, r), fin angles and rates, and, in the paper's FEEDFORWARD mode, the wave wrench.
+With ``ControllerParams.model_terms`` PAPER or FULL the inversion [40]/[47] also uses the
+sway and heave velocities v, w (a DVL) and the accelerations v_dot, w_dot, r_dot, passed
+as keyword arguments of ``step``.
 All arrays are body FRD (docs/conventions.md). ``step`` is plain-Python-float arithmetic
 (no numpy in the hot path) and deterministic: the same inputs after ``reset`` give
 bit-identical outputs.
@@ -21,8 +24,9 @@ from .params import (
     ControllerParams,
     ControlMode,
     Disturbance,
+    ModelTerms,
 )
-from .smc import VehicleLike
+from .smc import VehicleLike, coupling_gains
 
 __all__ = ["ControllerOutput", "IntegratedController"]
 
@@ -90,6 +94,9 @@ class IntegratedController:
         self._Kr_u = half_rho_l4 * float(vehicle.Kr) * u0  # (rho/2) L^4 K'r U0
         self._Mq_u = half_rho_l4 * float(vehicle.Mq) * u0  # pitch damping (rho/2) L^4 M'q U0
         self._zGW = float(vehicle.zG) * float(vehicle.W)  # restoring, N m
+        # ModelTerms.PAPER / FULL: coefficients of the v, w, r and acceleration terms
+        self._coupled = p.model_terms is not ModelTerms.MEASURED
+        self._cg = tuple(coupling_gains(p.model_terms, vehicle))  # type: ignore[arg-type]
         self._I_roll = float(vehicle.roll_inertia)  # kg m^2
         self._I_pitch = float(vehicle.pitch_inertia)  # kg m^2
         self._a1 = float(fins.a1)
@@ -157,6 +164,12 @@ class IntegratedController:
         alpha: Sequence[float] | None = None,
         omega: Sequence[float] | None = None,
         wave_wrench: Sequence[float] | None = None,
+        *,
+        v: float | None = None,
+        w: float | None = None,
+        vdot: float | None = None,
+        wdot: float | None = None,
+        rdot: float | None = None,
     ) -> ControllerOutput:
         """One control period: sliding surfaces, reaching law, righting moments, allocation.
 
@@ -170,12 +183,20 @@ class IntegratedController:
                 Pass both or neither.
             wave_wrench: wave wrench (6,) [X, Y, Z, K, M, N] FRD, N / N m, of the previous
                 period (conventions: W_{k-1}); used only in FEEDFORWARD mode, None = 0.
+            v, w: body sway and heave velocities, m/s (FRD), e.g. from a DVL.
+            vdot, wdot, rdot: body sway and heave accelerations (m/s^2) and yaw
+                acceleration (rad/s^2), e.g. the backward differences of v, w, r over the
+                last period. These five are used only when ``params.model_terms`` is
+                PAPER or FULL, and then all five are required (in ROLL_ONLY too); with
+                MEASURED (the default) they are ignored.
 
         Returns:
             ControllerOutput.
 
         Raises:
-            ControllerInputError: an input is NaN or infinite (state left unchanged).
+            ControllerInputError: an input is NaN or infinite, or PAPER / FULL model terms
+                are asked for and one of v, w, vdot, wdot, rdot is missing (state left
+                unchanged).
         """
         t = float(t)
         phi = float(phi)
@@ -208,9 +229,16 @@ class IntegratedController:
             mwx = float(wave_wrench[3])
             mwy = float(wave_wrench[4])
         chk = t + phi + theta + p + q + r + aa1 + aa2 + wa1 + wa2 + mwx + mwy
+        coupled = self._coupled
+        if coupled:
+            v, w, vdot, wdot, rdot = _coupled_inputs(v, w, vdot, wdot, rdot)
+            chk += v + w + vdot + wdot + rdot
         if chk - chk != 0.0:  # some input is NaN or +-inf
             raise ControllerInputError(
-                _nonfinite_message(t, phi, theta, p, q, r, alpha, omega, mwx, mwy)
+                _nonfinite_message(
+                    t, phi, theta, p, q, r, alpha, omega, mwx, mwy,
+                    (v, w, vdot, wdot, rdot) if coupled else None,
+                )
             )
 
         mode = self._mode
@@ -248,12 +276,14 @@ class IntegratedController:
             phidd = eps1 * fade1 * math.copysign(abs(s1) ** beta1, s1) + k1 * s1 - c_roll * p
         else:
             phidd = -c_roll * p
-        m_roll = (
-            self._I_roll * phidd
-            - (self._Kp_u * p + self._Kr_u * r)
-            + self._zGW * math.sin(phi)
-            - mwx
-        )
+        known = self._Kp_u * p + self._Kr_u * r
+        restoring = math.sin(phi)
+        if coupled:  # ModelTerms.PAPER / FULL (smc.coupling_gains)
+            kv_u, kvdot, krdot, kr_extra, mw_u, mwdot, exact = self._cg
+            known += kv_u * v + kvdot * vdot + krdot * rdot + kr_extra * r
+            if exact:
+                restoring *= math.cos(theta)
+        m_roll = self._I_roll * phidd - known + self._zGW * restoring - mwx
 
         if mode is _INTEGRATED:
             if self._adapt:
@@ -266,12 +296,10 @@ class IntegratedController:
                 thdd = eps2 * fade2 * math.copysign(abs(s2) ** beta2, s2) + k2 * s2 - c_pitch * q
             else:
                 thdd = -c_pitch * q
-            m_pitch = (
-                self._I_pitch * thdd
-                - self._Mq_u * q
-                + self._zGW * math.sin(theta)
-                - mwy
-            )
+            known = self._Mq_u * q
+            if coupled:
+                known += mw_u * w + mwdot * wdot
+            m_pitch = self._I_pitch * thdd - known + self._zGW * math.sin(theta) - mwy
         else:  # ROLL_ONLY: all four fins at one rate, pitch moment exactly 0
             eps2 = n2.eps
             m_pitch = 0.0
@@ -319,6 +347,22 @@ class IntegratedController:
         )
 
 
+def _coupled_inputs(
+    v: object, w: object, vdot: object, wdot: object, rdot: object
+) -> tuple[float, float, float, float, float]:
+    """v, w, vdot, wdot, rdot as floats; raise ControllerInputError if one is missing."""
+    values = (v, w, vdot, wdot, rdot)
+    if None in values:
+        missing = ", ".join(
+            n for n, x in zip(("v", "w", "vdot", "wdot", "rdot"), values) if x is None
+        )
+        raise ControllerInputError(
+            f"{missing} = None; allowed: a finite number (model_terms PAPER and FULL need "
+            "v, w, vdot, wdot, rdot at every step)"
+        )
+    return float(v), float(w), float(vdot), float(wdot), float(rdot)  # type: ignore[arg-type]
+
+
 def _nonfinite_message(
     t: float,
     phi: float,
@@ -330,6 +374,7 @@ def _nonfinite_message(
     omega: object,
     mwx: float,
     mwy: float,
+    coupled: tuple[float, ...] | None = None,
 ) -> str:
     """One line naming the first non-finite input."""
     named: list[tuple[str, object]] = [
@@ -339,6 +384,8 @@ def _nonfinite_message(
         named += [(f"alpha[{i}]", v) for i, v in enumerate(alpha)]  # type: ignore[arg-type]
         named += [(f"omega[{i}]", v) for i, v in enumerate(omega)]  # type: ignore[arg-type]
     named += [("wave_wrench[3]", mwx), ("wave_wrench[4]", mwy)]
+    if coupled is not None:
+        named += list(zip(("v", "w", "vdot", "wdot", "rdot"), coupled))
     for name, value in named:
         if not math.isfinite(float(value)):  # type: ignore[arg-type]
             return f"{name} = {value!r} is out of range; allowed: a finite number"

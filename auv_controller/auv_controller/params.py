@@ -26,6 +26,7 @@ __all__ = [
     "ControllerParamError",
     "ControllerParams",
     "Disturbance",
+    "ModelTerms",
 ]
 
 
@@ -76,6 +77,34 @@ class Disturbance(enum.Enum):
     def parse(cls, value: Disturbance | str | int) -> Disturbance:
         """Return the disturbance mode named by ``value`` (member, name or value)."""
         return _parse_enum(cls, "disturbance", value)
+
+
+class ModelTerms(enum.Enum):
+    """Which terms of the roll and pitch equations the inversion [40], [47] keeps.
+
+    MEASURED: attitude and body rates only (the default, a vehicle with an IMU alone):
+        I_roll phi_dd = K'p u p + K'r u r - zG W sin(phi) + M_wx + M_fin, and the pitch
+        row with M'q u q; the terms in v, v_dot, r_dot, w, w_dot are dropped.
+    PAPER: every term of [34] and [41] as printed, so [40] and [47] literally. Adds
+        (rho/2)L^5 K'rdot r_dot + (rho/2)L^4 K'vdot v_dot + (rho/2)L^3 K'v u v to roll and
+        (rho/2)L^4 M'wdot w_dot + (rho/2)L^3 M'w u w to pitch. Needs v, w (e.g. a DVL)
+        and v_dot, w_dot, r_dot (e.g. their backward differences) at every step.
+    FULL: the complete roll row of [2] and pitch row of [3], as the plant integrates
+        them: PAPER plus the rigid-body couplings that [34] leaves out, m zG v_dot (in
+        a21), Ixz r_dot (in a23), m zG u r (in b23), and the restoring moment
+        zG W cos(theta) sin(phi). The pitch row is the same as PAPER's. Same inputs.
+
+    The values are this package's own (there is no message field for it yet).
+    """
+
+    MEASURED = 0
+    PAPER = 1
+    FULL = 2
+
+    @classmethod
+    def parse(cls, value: ModelTerms | str | int) -> ModelTerms:
+        """Return the member named by ``value`` (member, case-insensitive name or value)."""
+        return _parse_enum(cls, "model_terms", value)
 
 
 def _parse_enum(cls: type[enum.Enum], name: str, value: object):  # type: ignore[no-untyped-def]
@@ -130,6 +159,9 @@ class ControllerParams:
     # --- modes
     mode: ControlMode = ControlMode.INTEGRATED
     disturbance: Disturbance = Disturbance.FEEDFORWARD
+    # terms of [34]/[41] kept in the inversion [40]/[47]; PAPER and FULL need step()'s
+    # v, w, vdot, wdot, rdot (docs/controller_findings.md)
+    model_terms: ModelTerms = ModelTerms.MEASURED
 
     def validate(self) -> ControllerParams:
         """Check every field; return ``self``.
@@ -167,7 +199,11 @@ class ControllerParams:
             raise ControllerParamError(
                 f"adapt_eps = {self.adapt_eps!r} is out of range; allowed: true, false"
             )
-        for name, cls in (("mode", ControlMode), ("disturbance", Disturbance)):
+        for name, cls in (
+            ("mode", ControlMode),
+            ("disturbance", Disturbance),
+            ("model_terms", ModelTerms),
+        ):
             value = getattr(self, name)
             if not isinstance(value, cls):
                 allowed = ", ".join(f"{cls.__name__}.{m.name}" for m in cls)
@@ -181,9 +217,9 @@ class ControllerParams:
     def from_mapping(cls, values: Mapping[str, object]) -> ControllerParams:
         """Build validated parameters from a mapping (e.g. a YAML section).
 
-        Keys are the field names; ``mode`` and ``disturbance`` may be names
-        ("integrated", "roll_only", "off"; "feedforward", "none"). Missing keys keep
-        their Table I defaults.
+        Keys are the field names; ``mode``, ``disturbance`` and ``model_terms`` may be
+        names ("integrated", "roll_only", "off"; "feedforward", "none"; "measured",
+        "paper", "full"). Missing keys keep their Table I defaults.
 
         Raises:
             ControllerParamError: unknown key, wrong type or value out of range.
@@ -199,6 +235,8 @@ class ControllerParams:
                 value = ControlMode.parse(value)  # type: ignore[arg-type]
             elif key == "disturbance":
                 value = Disturbance.parse(value)  # type: ignore[arg-type]
+            elif key == "model_terms":
+                value = ModelTerms.parse(value)  # type: ignore[arg-type]
             elif key == "neuron_w0":
                 if not isinstance(value, (list, tuple)):
                     raise ControllerParamError(
