@@ -2,8 +2,9 @@
 # Both do the whole set-up first (tools/setup.sh: pinned venv, wheel fix, colcon build);
 # the set-up is idempotent and takes about a second when nothing changed.
 SHELL := /bin/bash
-RUN_ARGS ?= --duration 20 --transient 5
+RUN_ARGS ?= --duration 15 --transient 5
 PYTEST_ARGS ?=
+BENCH_ARGS ?=
 
 .PHONY: setup test run experiment bench
 
@@ -21,3 +22,7 @@ run: setup
 EXPERIMENT_ARGS ?=
 experiment: setup
 	@bash tools/with-env.sh python -m auv_sil.cli experiment $(EXPERIMENT_ARGS)
+
+# Benchmarks (not tests): writes bench/results.json and prints a table (bench/README.md).
+bench: setup
+	@bash tools/with-env.sh python bench/run_bench.py $(BENCH_ARGS)

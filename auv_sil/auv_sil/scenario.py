@@ -61,7 +61,7 @@ class Scenario:
     initial_roll_deg: float = 0.0  # roll angle at t = 0 (deg)
     initial_pitch_deg: float = 0.0  # pitch angle at t = 0 (deg)
     # --- timing
-    duration_s: float = 300.0  # simulated record length (s)
+    duration_s: float = 200.0  # simulated record length (s); docs/model.md section 11
     transient_s: float = 50.0  # start of the statistics window (s); earlier samples are dropped
     control_rate_hz: float = 1000.0  # controller and lockstep rate 1/Tc (Hz)
     plant_step_s: float = 0.001  # RK4 step h (s); Tc must be a whole multiple of it

@@ -14,7 +14,7 @@ scenario:
   actuator: ideal           # ideal (paper) or limited
   initial_roll_deg: 0.0
   initial_pitch_deg: 0.0
-  duration_s: 300.0
+  duration_s: 200.0
   transient_s: 50.0
   control_rate_hz: 1000.0
   plant_step_s: 0.001
