@@ -1,0 +1,707 @@
+"""`make bench`: how fast the SIL bench runs, and where the graph's time goes.
+
+Writes bench/results.json (git-ignored) and prints a table. Not a test: every figure here
+depends on the machine and on what else runs on it, so each noisy figure is repeated and
+its median reported, next to the machine, its core count and the load average at the start
+and the end. CPU time per step (utime + stime from /proc/<pid>/stat) is reported beside
+wall-clock real-time factors: it is the figure least disturbed by other load.
+
+Sections (``--only`` picks some; default all):
+
+- ``dds``: bare publish-and-reply round trip (two processes, std_msgs/Float64, the graph's
+  QoS ``QOS_LOCKSTEP`` and spinner), and publish / take / deserialise costs per message type;
+- ``skeleton``: the graph's lockstep message pattern with no cores (transport ceiling);
+- ``graph``: the node graph, 60 s at 1 kHz control and at 100 Hz control (1 ms plant step):
+  RTF, wall time, CPU per step and context switches per node, peak memory (VmHWM) per
+  node, bag bytes per simulated second;
+- ``profile``: one profiled run of each (``AUV_SIL_PROFILE``), split per node into DDS
+  transport, callbacks and cores (bench/profile_split.py);
+- ``engine``: the in-process engine's microseconds per step and per core;
+- ``experiment``: wall time of the full paper experiment (``python -m auv_sil.cli experiment
+  --disturbance feedforward``, its defaults: 18 runs, 300 s records, all cores);
+- ``waves``: HullWaveLoads.wrench microseconds per call at the default N and hull grid, and
+  its error against the brute-force integral of tests/test_hull_loads.py.
+
+Usage: ``make bench`` (full, < 15 min on the 2-core machine), ``make bench BENCH_ARGS=--quick``
+(10 s graph runs, shortened experiment: a smoke test of a few minutes), or
+``tools/with-env.sh python bench/run_bench.py --only graph --repeats 5``.
+"""
+from __future__ import annotations
+
+import argparse
+import contextlib
+import datetime
+import importlib.util
+import json
+import os
+import pathlib
+import platform
+import re
+import resource
+import shutil
+import signal
+import statistics
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+
+HERE = pathlib.Path(__file__).resolve().parent
+ROOT = HERE.parent
+sys.path.insert(0, str(HERE))
+
+import profile_split  # noqa: E402
+
+SECTIONS = ('dds', 'skeleton', 'graph', 'profile', 'engine', 'experiment', 'waves')
+ROLES = {'plant_node': 'plant', 'wave_node': 'waves', 'controller_node': 'controller',
+         'recorder_node': 'recorder', 'wave_replay_node': 'waves'}
+CLK = os.sysconf('SC_CLK_TCK')
+
+
+# ---------------------------------------------------------------------- machine and /proc
+def loadavg() -> list[float]:
+    return [float(x) for x in pathlib.Path('/proc/loadavg').read_text().split()[:3]]
+
+
+def machine() -> dict:
+    model = ''
+    for line in pathlib.Path('/proc/cpuinfo').read_text().splitlines():
+        if line.startswith('model name'):
+            model = line.split(':', 1)[1].strip()
+            break
+    mem_kb = 0
+    for line in pathlib.Path('/proc/meminfo').read_text().splitlines():
+        if line.startswith('MemTotal:'):
+            mem_kb = int(line.split()[1])
+    try:
+        from importlib.metadata import version
+        rclpy_v = version('ros-jazzy-rclpy')
+    except Exception:  # noqa: BLE001
+        rclpy_v = 'unknown'
+    git = {}
+    with contextlib.suppress(Exception):  # read-only queries
+        git['commit'] = subprocess.run(['git', '-C', str(ROOT), 'rev-parse', '--short', 'HEAD'],
+                                       capture_output=True, text=True, timeout=10).stdout.strip()
+        git['modified_files'] = len(subprocess.run(['git', '-C', str(ROOT), 'status', '--porcelain'],
+                                                   capture_output=True, text=True, timeout=10).stdout.splitlines())
+    return {'nproc': os.cpu_count(), 'cpu_model': model, 'mem_gib': round(mem_kb / 2**20, 1),
+            'kernel': platform.release(), 'python': platform.python_version(), 'rclpy': rclpy_v,
+            'rmw': os.environ.get('RMW_IMPLEMENTATION', 'rmw_fastrtps_cpp (default)'), **git}
+
+
+def proc_stat(pid: int) -> dict | None:
+    """utime+stime (s), VmHWM/VmRSS (kB) and context switches of a live process, or None."""
+    try:
+        with open(f'/proc/{pid}/stat') as fh:
+            f = fh.read().rsplit(')', 1)[1].split()
+        status = pathlib.Path(f'/proc/{pid}/status').read_text()
+    except OSError:
+        return None
+    out = {'cpu_s': (int(f[11]) + int(f[12])) / CLK}
+    for key in ('VmHWM', 'VmRSS', 'Threads'):
+        m = re.search(rf'^{key}:\s+(\d+)', status, re.M)
+        out[key] = int(m.group(1)) if m else 0
+    # context switches of every thread (the main thread's alone are in /proc/<pid>/status)
+    vol = invol = 0
+    other_cpu = 0
+    with contextlib.suppress(OSError):
+        for task in os.scandir(f'/proc/{pid}/task'):
+            with contextlib.suppress(OSError):
+                if task.name != str(pid):  # DDS and rclpy threads (the main thread runs the node's Python)
+                    tf = pathlib.Path(task.path, 'stat').read_text().rsplit(')', 1)[1].split()
+                    other_cpu += int(tf[11]) + int(tf[12])
+                text = pathlib.Path(task.path, 'status').read_text()
+                vol += int(re.search(r'^voluntary_ctxt_switches:\s+(\d+)', text, re.M).group(1))
+                invol += int(re.search(r'^nonvoluntary_ctxt_switches:\s+(\d+)', text, re.M).group(1))
+    out['voluntary_ctxt_switches'], out['nonvoluntary_ctxt_switches'] = vol, invol
+    out['cpu_other_threads_s'] = other_cpu / CLK
+    return out
+
+
+def children_by_role() -> dict[str, int]:
+    """The node processes among this process's children, by role (from their command lines)."""
+    me = os.getpid()
+    out: dict[str, int] = {}
+    for d in pathlib.Path('/proc').iterdir():
+        if not d.name.isdigit():
+            continue
+        try:
+            ppid = int((d / 'stat').read_text().rsplit(')', 1)[1].split()[1])
+            if ppid != me:
+                continue
+            argv = (d / 'cmdline').read_bytes().split(b'\0')
+        except (OSError, IndexError, ValueError):
+            continue
+        for a in argv[:3]:
+            role = ROLES.get(os.path.basename(a.decode(errors='replace')))
+            if role:
+                out[role] = int(d.name)
+    return out
+
+
+class Sampler:
+    """Polls the node processes (CPU, memory, context switches) while a graph run goes on."""
+
+    def __init__(self, period_s: float = 0.2) -> None:
+        self.period = period_s
+        self.pids: dict[str, int] = {}
+        self.last: dict[str, dict] = {}
+        self.hwm: dict[str, int] = {}
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._loop, daemon=True)
+
+    def __enter__(self) -> Sampler:
+        self._thread.start()
+        return self
+
+    def __exit__(self, *_exc) -> None:
+        self._stop.set()
+        self._thread.join(timeout=5.0)
+
+    def snapshot(self) -> dict[str, dict]:
+        if len(self.pids) < 4:
+            self.pids.update(children_by_role())
+        snap = {}
+        for role, pid in self.pids.items():
+            st = proc_stat(pid)
+            if st is not None:
+                snap[role] = st
+                self.last[role] = st
+                self.hwm[role] = max(self.hwm.get(role, 0), st['VmHWM'])
+        return snap
+
+    def _loop(self) -> None:
+        while not self._stop.is_set():
+            self.snapshot()
+            self._stop.wait(self.period)
+
+
+def median(values: list[float]) -> float | None:
+    values = [v for v in values if v is not None]
+    return statistics.median(values) if values else None
+
+
+def spread(values: list[float]) -> dict:
+    values = [v for v in values if v is not None]
+    if not values:
+        return {'median': None}
+    return {'median': round(statistics.median(values), 4), 'min': round(min(values), 4),
+            'max': round(max(values), 4), 'n': len(values)}
+
+
+# ---------------------------------------------------------------------- DDS reference
+def _env_domain(stack: contextlib.ExitStack) -> dict[str, str]:
+    from auv_sil.runner import claim_domain, graph_env
+    dom = stack.enter_context(claim_domain(None))
+    return graph_env(dom, network=False)
+
+
+def _start(args: list[str], env: dict[str, str], wait_ready: bool = True) -> subprocess.Popen:
+    p = subprocess.Popen([sys.executable, str(HERE / 'dds_micro.py'), *args], env=env, stdout=subprocess.PIPE,
+                         stderr=subprocess.STDOUT, text=True, stdin=subprocess.DEVNULL)
+    if wait_ready:
+        deadline = time.monotonic() + 60
+        assert p.stdout is not None
+        while time.monotonic() < deadline:
+            line = p.stdout.readline()
+            if not line:
+                raise RuntimeError(f'dds_micro {args[0]} exited before READY')
+            if line.startswith('READY'):
+                break
+    return p
+
+
+def _result(p: subprocess.Popen, timeout: float = 300.0) -> dict:
+    out, _ = p.communicate(timeout=timeout)
+    for line in out.splitlines():
+        if line.startswith('RESULT '):
+            return json.loads(line[7:])
+    raise RuntimeError(f'dds_micro gave no result (exit {p.returncode}): {out[-2000:]}')
+
+
+def _stop_all(procs: list[subprocess.Popen]) -> list[dict]:
+    for p in procs:
+        if p.poll() is None:
+            p.send_signal(signal.SIGINT)
+    return [_result(p, 30.0) for p in procs]
+
+
+def bench_dds(repeats: int, n: int, k: int) -> dict:
+    runs = []
+    for _ in range(repeats):
+        with contextlib.ExitStack() as stack:
+            env = _env_domain(stack)
+            e1 = _start(['echo', '--sinks', 'r1,r2'], env)
+            e2 = _start(['echo', '--sinks', 'r2'], env)
+            try:
+                ping = _start(['ping', '--peers', f'{e1.pid},{e2.pid}', '--n', str(n), '--k', str(k)], env,
+                              wait_ready=False)
+                res = _result(ping, 600.0)
+            finally:
+                echoes = _stop_all([e1, e2])
+            res['echo'] = echoes
+            runs.append(res)
+    rt = [r['round_trip'] for r in runs]
+    out = {'runs': runs, 'round_trip': {
+        key: spread([r[key] for r in rt]) for key in ('median_us', 'p90_us', 'mean_us', 'wall_us_per_trip',
+                                                       'cpu_us_per_trip_ping', 'cpu_us_per_trip_echo',
+                                                       'rtf_ceiling_1khz_one_trip')}}
+    out['round_trip']['publish_median_us'] = spread([r['publish']['median_us'] for r in rt])
+    pub: dict = {}
+    for name in runs[0]['publish']:
+        pub[name] = {key: round(median([r['publish'][name][key] for r in runs]), 2)
+                     for key in runs[0]['publish'][name]}
+    out['publish'] = pub
+    out['deserialize'] = {name: {key: round(median([r['deserialize'][name][key] for r in runs]), 2)
+                                 for key in runs[0]['deserialize'][name]} for name in runs[0]['deserialize']}
+    out['idle_spin_once_us'] = round(median([r['idle_spin_once_us'] for r in runs]), 2)
+    out['empty_take_us'] = round(median([r['empty_take_us'] for r in runs]), 2)
+    return out
+
+
+def bench_skeleton(variants: list[str], repeats: int, steps: int) -> dict:
+    from dds_micro import variant_topics
+    out: dict = {}
+    for variant in variants:
+        runs = []
+        for _ in range(repeats):
+            with contextlib.ExitStack() as stack:
+                env = _env_domain(stack)
+                v = variant_topics(variant)
+                procs = []
+                try:
+                    if v['rec']:
+                        procs.append(_start(['sk_rec', '--variant', variant], env))
+                    procs.append(_start(['sk_waves', '--variant', variant], env))
+                    procs.append(_start(['sk_ctrl', '--variant', variant], env))
+                    plant = _start(['sk_plant', '--variant', variant, '--steps', str(steps)], env, wait_ready=False)
+                    res = _result(plant, 600.0)
+                finally:
+                    others = _stop_all(procs)
+                res['others'] = others
+                res['cpu_us_per_step_all'] = res['cpu_us_per_step'] + sum(o['cpu_us_per_step'] for o in others)
+                runs.append(res)
+        out[variant] = {'runs': runs, 'rtf_at_1ms': spread([r['rtf_at_1ms'] for r in runs]),
+                        'step_median_us': spread([r['step']['median_us'] for r in runs]),
+                        'cpu_us_per_step_all': spread([r['cpu_us_per_step_all'] for r in runs]),
+                        'cpu_us_per_step': {r2: round(median(
+                            [r['cpu_us_per_step'] if r2 == 'sk_plant' else
+                             next(o['cpu_us_per_step'] for o in r['others'] if o['role'] == r2) for r in runs]), 1)
+                            for r2 in ['sk_plant'] + [o['role'] for o in runs[0]['others']]}}
+        print(f'  skeleton {variant:8s} RTF {out[variant]["rtf_at_1ms"]["median"]:.2f}  '
+              f'CPU {out[variant]["cpu_us_per_step_all"]["median"]:.0f} us/step (all processes)', flush=True)
+    return out
+
+
+# ---------------------------------------------------------------------- the node graph
+def dir_bytes(path: pathlib.Path) -> int:
+    return sum(f.stat().st_size for f in path.rglob('*') if f.is_file())
+
+
+def graph_run(rate_hz: float, duration_s: float, work: pathlib.Path, name: str,
+              profile_dir: pathlib.Path | None = None) -> dict:
+    from auv_sil.runner import GraphOptions, run_graph
+    from auv_sil.scenario import Scenario
+    s = Scenario(duration_s=duration_s, transient_s=min(50.0, 0.5 * duration_s), control_rate_hz=rate_hz)
+    bag = work / name
+    marks: list[tuple[float, float, dict]] = []
+    old = os.environ.get('AUV_SIL_PROFILE')
+    if profile_dir is not None:
+        profile_dir.mkdir(parents=True, exist_ok=True)
+        os.environ['AUV_SIL_PROFILE'] = str(profile_dir)
+    else:
+        os.environ.pop('AUV_SIL_PROFILE', None)
+    load0 = loadavg()
+    try:
+        with Sampler() as sampler:
+            def progress(sim: float, wall: float, _rtf: float) -> None:
+                marks.append((sim, wall, sampler.snapshot()))
+            run = run_graph(s, bag, GraphOptions(progress_interval_s=1.0), progress=progress)
+    finally:
+        if old is None:
+            os.environ.pop('AUV_SIL_PROFILE', None)
+        else:
+            os.environ['AUV_SIL_PROFILE'] = old
+    res: dict = {'rate_hz': rate_hz, 'duration_s': duration_s, 'status': run.status, 'reason': run.reason,
+                 'rtf': run.rtf, 'wall_s': round(run.wall_s, 3), 'sim_s': run.sim_s,
+                 'lockstep_wall_s': round(run.sim_s / run.rtf, 3) if run.rtf else None,
+                 'load_start': load0, 'load_end': loadavg(),
+                 'peak_rss_mb': {r: round(v / 1024, 1) for r, v in sampler.hwm.items()},
+                 'threads': {r: v.get('Threads') for r, v in sampler.last.items()}}
+    res['overhead_s'] = round(run.wall_s - res['lockstep_wall_s'], 3) if res['lockstep_wall_s'] else None
+    # CPU and context switches per step between the first and the last progress report
+    full = [m for m in marks if len(m[2]) >= 4]
+    if len(full) >= 2:
+        (s1, w1, a), (s2, w2, b) = full[0], full[-1]
+        steps = (s2 - s1) * rate_hz
+        if steps > 0:
+            res['steady'] = {'sim_s': round(s2 - s1, 3), 'rtf': round((s2 - s1) / max(w2 - w1, 1e-9), 4)}
+            res['cpu_us_per_step'] = {r: round(1e6 * (b[r]['cpu_s'] - a[r]['cpu_s']) / steps, 1) for r in a if r in b}
+            res['cpu_us_per_step']['total'] = round(sum(res['cpu_us_per_step'].values()), 1)
+            res['cpu_us_per_step_dds_threads'] = {
+                r: round(1e6 * max(0.0, b[r]['cpu_other_threads_s'] - a[r]['cpu_other_threads_s']) / steps, 1)
+                for r in a if r in b}  # a lower bound: a thread that ended in between takes its CPU with it
+            res['ctx_per_step'] = {r: round((b[r]['voluntary_ctxt_switches'] - a[r]['voluntary_ctxt_switches']
+                                             + b[r]['nonvoluntary_ctxt_switches']
+                                             - a[r]['nonvoluntary_ctxt_switches']) / steps, 2) for r in a if r in b}
+            res['involuntary_ctx_per_step'] = {
+                r: round((b[r]['nonvoluntary_ctxt_switches'] - a[r]['nonvoluntary_ctxt_switches']) / steps, 2)
+                for r in a if r in b}
+    if bag.exists():
+        size = dir_bytes(bag)
+        res['bag_bytes'] = size
+        res['bag_bytes_per_sim_s'] = round(size / max(run.sim_s, 1e-9))
+    m = re.search(r'CLOSED recorder messages=(\d+)', (bag.with_name(bag.name + '.run') / 'recorder.log').read_text()
+                  if (bag.with_name(bag.name + '.run') / 'recorder.log').exists() else '')
+    if m:
+        res['messages'] = int(m.group(1))
+    return res
+
+
+def bench_graph(rates: list[float], duration_s: float, repeats: int, work: pathlib.Path) -> dict:
+    out: dict = {}
+    for rate in rates:
+        key = f'{rate:g}hz'
+        runs = []
+        for i in range(repeats):
+            r = graph_run(rate, duration_s, work, f'graph_{key}_{i}')
+            runs.append(r)
+            print(f'  graph {key:7s} run {i + 1}/{repeats}: {r["status"]} RTF {r["rtf"]:.3f}  wall {r["wall_s"]:.1f} s  '
+                  f'CPU {r.get("cpu_us_per_step", {}).get("total", float("nan")):.0f} us/step  '
+                  f'load {r["load_start"][0]:.2f}->{r["load_end"][0]:.2f}', flush=True)
+            shutil.rmtree(work / f'graph_{key}_{i}', ignore_errors=True)
+        ok = [r for r in runs if r['status'] == 'ok']
+        roles = sorted({k for r in ok for k in r.get('cpu_us_per_step', {})})
+        out[key] = {
+            'runs': runs,
+            'rtf': spread([r['rtf'] for r in ok]),
+            'wall_s': spread([r['wall_s'] for r in ok]),
+            'overhead_s': spread([r['overhead_s'] for r in ok]),
+            'cpu_us_per_step': {ro: median([r['cpu_us_per_step'].get(ro) for r in ok if 'cpu_us_per_step' in r])
+                                for ro in roles},
+            'ctx_per_step': {ro: median([r['ctx_per_step'].get(ro) for r in ok if 'ctx_per_step' in r])
+                             for ro in roles if ro != 'total'},
+            'cpu_us_per_step_dds_threads': {
+                ro: median([r['cpu_us_per_step_dds_threads'].get(ro) for r in ok if 'cpu_us_per_step_dds_threads' in r])
+                for ro in roles if ro != 'total'},
+            'peak_rss_mb': {ro: max(r['peak_rss_mb'].get(ro, 0) for r in ok) for ro in
+                            sorted({k for r in ok for k in r['peak_rss_mb']})} if ok else {},
+            'bag_bytes_per_sim_s': median([r.get('bag_bytes_per_sim_s') for r in ok]),
+            'messages_per_sim_s': median([r['messages'] / r['sim_s'] for r in ok if 'messages' in r and r['sim_s']]),
+        }
+        if ok:
+            # a 300 s paper run through the graph, start-up included
+            rtf, over = out[key]['rtf']['median'], out[key]['overhead_s']['median']
+            out[key]['runs_per_hour_300s'] = round(3600.0 / (300.0 / rtf + over), 1)
+    return out
+
+
+def bench_profile(rates: list[float], durations: dict[float, float], work: pathlib.Path) -> dict:
+    out: dict = {}
+    for rate in rates:
+        key = f'{rate:g}hz'
+        pdir = work / f'profdata_{key}'
+        r = graph_run(rate, durations[rate], work, f'prof_{key}', profile_dir=pdir)
+        entry: dict = {'rtf_profiled': r['rtf'], 'duration_s': durations[rate], 'status': r['status'],
+                       'cpu_us_per_step_profiled': r.get('cpu_us_per_step'), 'nodes': {}}
+        steps = int(round(r['sim_s'] * rate))
+        period = r['lockstep_wall_s'] / max(steps, 1) if r['lockstep_wall_s'] else 0.0
+        for node in ('plant', 'waves', 'controller', 'recorder'):  # the recorder: once it uses run_node
+            f = pdir / f'{node}.prof'
+            if f.exists():
+                entry['nodes'][node] = profile_split.per_step(str(f), steps, period)
+        out[key] = entry
+        shutil.rmtree(work / f'prof_{key}', ignore_errors=True)
+        print(f'  profile {key}: RTF {r["rtf"]:.3f} (profiled)', flush=True)
+    return out
+
+
+# ---------------------------------------------------------------------- in-process
+def bench_engine(repeats: int, duration_s: float) -> dict:
+    import numpy as np  # noqa: F401
+    from auv_sil import engine
+    from auv_sil.engine import build_cores, imu_attitude
+    from auv_sil.scenario import Scenario
+    s = Scenario(duration_s=duration_s, transient_s=0.0)
+    wall, cpu = [], []
+    for _ in range(repeats):
+        c0 = time.process_time()
+        r = engine.run(s)
+        cpu.append(1e6 * (time.process_time() - c0) / r.steps)
+        wall.append(r.us_per_step)
+    # the same loop, each core timed on its own (perf_counter around each call)
+    cores = build_cores(s)
+    plant, waves, controller, motion = cores.plant, cores.waves, cores.controller, cores.motion
+    n, tc = min(s.n_steps, 5000), s.control_period
+    acc = dict.fromkeys(('state_list', 'motion_update', 'wave_wrench', 'imu_attitude', 'controller_step',
+                         'plant_step'), 0.0)
+    pc = time.perf_counter
+    wave_prev = [0.0] * 6
+    loop_c0, loop_w0 = time.process_time(), pc()
+    for k in range(n):
+        t = k * tc
+        t0 = pc()
+        x = plant.state_list()
+        t1 = pc()
+        eta, nu, alpha, omega = x[0:6], x[6:12], x[12:16], x[16:20]
+        nd = motion.update(nu)
+        t2 = pc()
+        wave = waves.wrench(t, eta, nu, nd)
+        t3 = pc()
+        phi, theta, _ = imu_attitude(eta[3], eta[4], eta[5])
+        t4 = pc()
+        out = controller.step(t, phi, theta, nu[3], nu[4], nu[5], alpha, omega, wave_prev)
+        t5 = pc()
+        plant.step(out.omega_cmd, wave, tc)
+        t6 = pc()
+        wave_prev = wave
+        for key, dt in zip(acc, (t1 - t0, t2 - t1, t3 - t2, t4 - t3, t5 - t4, t6 - t5)):
+            acc[key] += dt
+    cpu_share = (time.process_time() - loop_c0) / max(pc() - loop_w0, 1e-9)  # < 1 when the machine is oversubscribed
+    return {'us_per_step_wall': spread(wall), 'us_per_step_cpu': spread(cpu), 'duration_s': duration_s,
+            'breakdown_us_per_step': {k: round(1e6 * v / n, 2) for k, v in acc.items()},
+            'breakdown_cpu_share': round(cpu_share, 3),
+            'breakdown_cpu_us_per_step': {k: round(1e6 * v / n * min(cpu_share, 1.0), 2) for k, v in acc.items()}}
+
+
+def bench_experiment(quick: bool, work: pathlib.Path) -> dict:
+    out_dir = work / 'experiment'
+    cmd = [sys.executable, '-m', 'auv_sil.cli', 'experiment', '--disturbance', 'feedforward', '--out', str(out_dir)]
+    if quick:
+        cmd += ['--duration', '20', '--transient', '5']
+    ru0 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    load0 = loadavg()
+    t0 = time.monotonic()
+    p = subprocess.run(cmd, capture_output=True, text=True, cwd=str(ROOT), timeout=3000)
+    wall = time.monotonic() - t0
+    ru1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+    res = {'command': ' '.join(['python'] + cmd[1:-2]), 'exit': p.returncode, 'wall_s_total': round(wall, 2),
+           'cpu_s_children': round(ru1.ru_utime + ru1.ru_stime - ru0.ru_utime - ru0.ru_stime, 2),
+           'record_s': 20.0 if quick else 300.0, 'load_start': load0, 'load_end': loadavg()}
+    m = re.search(r'(\d+) runs, (\d+) control steps in ([\d.]+) s wall \(([\d.]+) us per step per worker\)', p.stdout)
+    if m:
+        res.update(runs=int(m.group(1)), steps=int(m.group(2)), wall_s=float(m.group(3)),
+                   us_per_step_per_worker=float(m.group(4)))
+    if res.get('steps'):
+        res['cpu_us_per_step'] = round(1e6 * res['cpu_s_children'] / res['steps'], 1)
+    per_run = [float(x) for x in re.findall(r'([\d.]+) us/step', p.stdout)]
+    if per_run:
+        res['us_per_step_runs'] = spread(per_run)
+    if p.returncode != 0:
+        res['stderr'] = p.stderr[-2000:]
+    shutil.rmtree(out_dir, ignore_errors=True)
+    return res
+
+
+def bench_waves(repeats: int, calls: int, brute: bool) -> dict:
+    import numpy as np
+    from auv_sil.scenario import Scenario, core_params
+    from auv_waves.loads import HullWaveLoads
+    p = core_params(Scenario()).waves
+    model = HullWaveLoads(p, Scenario().control_period)
+    eta, nu, nd = [0.3, 0.1, 5.0, 0.01, 0.02, 0.0], [1.832, 0.01, -0.02, 0.01, 0.02, 0.0], [0.0] * 6
+    for _ in range(2000):
+        model.wrench(0.5, eta, nu, nd)
+    per_call, per_call_cpu = [], []
+    for _ in range(repeats):
+        c0, t0 = time.process_time(), time.perf_counter()
+        for i in range(calls):
+            model.wrench(i * 1e-3, eta, nu, nd)
+        per_call.append(1e6 * (time.perf_counter() - t0) / calls)
+        per_call_cpu.append(1e6 * (time.process_time() - c0) / calls)
+    res: dict = {'n_components': model.sea.n_components, 'drag_columns': model.n_points,
+                 'fused_map_shape': list(model._W.shape), 'us_per_call': spread(per_call),
+                 'cpu_us_per_call': spread(per_call_cpu),
+                 'moment_arms': p.moment_arms.name.lower()}
+    with contextlib.suppress(Exception):
+        import threadpoolctl
+        res['blas'] = [{k: i.get(k) for k in ('internal_api', 'version', 'architecture', 'num_threads')}
+                       for i in threadpoolctl.threadpool_info()]
+    if brute:
+        spec = importlib.util.spec_from_file_location('_thl', ROOT / 'tests' / 'test_hull_loads.py')
+        mod = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(mod)  # type: ignore[union-attr]
+        states = [('test_state_t2', 2.0, mod.ETA, mod.NU, mod.NU_DOT),
+                  ('paper_5m_beam_t37', 37.1, np.array([68.0, 0.0, 5.0, 0.0, 0.0, 0.0]),
+                   np.array([1.832, 0.02, -0.01, 0.01, 0.005, 0.0]), np.array([0.0, 0.01, 0.02, 0.03, -0.01, 0.0]))]
+        errs = {}
+        for name, t, e, v, a in states:
+            t0 = time.perf_counter()
+            ref = mod.brute_force(p, model.sea, t, e, v, a)
+            bf_s = time.perf_counter() - t0
+            parts = model.wrench_parts(t, e, v, a)
+            got = model.wrench(t, e, v, a)
+            total = sum(ref)
+            scale = float(np.max(np.abs(total)))
+            row = {'max_abs_err_over_max_abs': float(np.max(np.abs(got - total)) / scale),
+                   'roll_K_rel_err': float(abs(got[3] - total[3]) / max(abs(total[3]), 1e-12)),
+                   'pitch_M_rel_err': float(abs(got[4] - total[4]) / max(abs(total[4]), 1e-12)),
+                   'brute_force_s': round(bf_s, 2)}
+            for pname, g, r in zip(('drag', 'inertia_wave', 'inertia_body'),
+                                   (parts.drag, parts.inertia_wave, parts.inertia_body), ref):
+                row[f'{pname}_err_over_max'] = float(np.max(np.abs(g - r)) / max(float(np.max(np.abs(r))), 1e-12))
+            errs[name] = row
+        res['error_vs_brute_force'] = errs
+    return res
+
+
+# ---------------------------------------------------------------------- table
+def fmt(v, spec: str = '.2f') -> str:
+    if v is None:
+        return '-'
+    if isinstance(v, dict):
+        v = v.get('median')
+        if v is None:
+            return '-'
+    return format(v, spec)
+
+
+def table(res: dict) -> str:
+    lines = []
+    m = res['meta']
+    lines.append(f"Machine: {m['machine']['nproc']} x {m['machine']['cpu_model']}, {m['machine']['mem_gib']} GiB; "
+                 f"load average {m['load_start']} at start, {m.get('load_end')} at end; "
+                 f"mode {'quick' if m['quick'] else 'full'}; {m.get('elapsed_s', 0):.0f} s")
+    rows: list[tuple[str, str]] = []
+    g = res.get('graph', {})
+    for key in g:
+        e = g[key]
+        rows.append((f'graph RTF, {key} control, {e["runs"][0]["duration_s"]:g} s (median of {e["rtf"].get("n", 0)})',
+                     f'{fmt(e["rtf"], ".3f")}  [{fmt(e["rtf"].get("min"), ".3f")} .. {fmt(e["rtf"].get("max"), ".3f")}]'))
+        rows.append((f'  wall per run incl. start/stop (s); start/stop overhead (s)',
+                     f'{fmt(e["wall_s"], ".1f")}; {fmt(e["overhead_s"], ".1f")}'))
+        cpu = e['cpu_us_per_step']
+        rows.append(('  CPU us/step plant / waves / controller / recorder = total',
+                     ' / '.join(fmt(cpu.get(r), '.0f') for r in ('plant', 'waves', 'controller', 'recorder'))
+                     + f' = {fmt(cpu.get("total"), ".0f")}'))
+        dt = e.get('cpu_us_per_step_dds_threads', {})
+        rows.append(('  of which in non-main (DDS) threads, us/step',
+                     ' / '.join(fmt(dt.get(r), '.0f') for r in ('plant', 'waves', 'controller', 'recorder'))))
+        rows.append(('  context switches per step (all threads) plant / waves / controller / recorder',
+                     ' / '.join(fmt(e['ctx_per_step'].get(r), '.1f') for r in ('plant', 'waves', 'controller', 'recorder'))))
+        rows.append(('  peak memory VmHWM MB plant / waves / controller / recorder',
+                     ' / '.join(fmt(e['peak_rss_mb'].get(r), '.0f') for r in ('plant', 'waves', 'controller', 'recorder'))))
+        rows.append(('  bag bytes per simulated s; messages per simulated s',
+                     f'{fmt(e["bag_bytes_per_sim_s"], ".0f")}; {fmt(e["messages_per_sim_s"], ".0f")}'))
+        rows.append(('  runs per hour (300 s record, one at a time)', fmt(e.get('runs_per_hour_300s'), '.1f')))
+    pr = res.get('profile', {})
+    for key, e in pr.items():
+        for node, d in e['nodes'].items():
+            sh, us = d['share_of_step'], d['groups_us_per_step']
+            b = d['share_of_busy']
+            rows.append((f'profile {key} {node}: transport / callbacks / cores, % of step (us)',
+                         f'{100 * sh["transport"]:.0f} / {100 * sh["callbacks"]:.0f} / {100 * sh["cores"]:.0f} %  '
+                         f'({us["transport"]:.0f} / {us["callbacks"]:.0f} / {us["cores"]:.0f}); of busy time '
+                         f'{100 * b["transport"]:.0f} / {100 * b["callbacks"]:.0f} / {100 * b["cores"]:.0f} %'))
+        rows.append((f'  (profiled run RTF {e["rtf_profiled"]:.3f}: cProfile slows the graph; shares, not absolutes)', ''))
+    d = res.get('dds')
+    if d:
+        rt = d['round_trip']
+        rows.append(('DDS round trip Float64 (median of medians, us); p90', f'{fmt(rt["median_us"], ".0f")}; '
+                     f'{fmt(rt["p90_us"], ".0f")}'))
+        rows.append(('  wall per trip (us) -> RTF ceiling at 1 ms with one trip/step',
+                     f'{fmt(rt["wall_us_per_trip"], ".0f")} -> {fmt(rt["rtf_ceiling_1khz_one_trip"], ".2f")}'))
+        rows.append(('  CPU per trip ping + echo (us)', f'{fmt(rt["cpu_us_per_trip_ping"], ".0f")} + '
+                     f'{fmt(rt["cpu_us_per_trip_echo"], ".0f")}'))
+        for name in ('Clock', 'Imu', 'Odometry', 'JointState', 'WrenchStamped', 'FinRateCommand'):
+            p = d['publish'][name]
+            rows.append((f'  publish {name} us: hot 0/1/2 readers; paced (1 per ms) 0/1/2; build',
+                         f'{p["r0_hot_us"]:.0f}/{p["r1_hot_us"]:.0f}/{p["r2_hot_us"]:.0f}; '
+                         f'{p["r0_paced_us"]:.0f}/{p["r1_paced_us"]:.0f}/{p["r2_paced_us"]:.0f}; {p["build_us"]:.1f}'))
+        rows.append(('  idle spin_once(0) us; empty take us', f'{d["idle_spin_once_us"]:.0f}; {d["empty_take_us"]:.0f}'))
+    sk = res.get('skeleton')
+    if sk:
+        for variant, e in sk.items():
+            rows.append((f'skeleton (no cores) {variant}: RTF at 1 ms; CPU us/step all processes',
+                         f'{fmt(e["rtf_at_1ms"], ".2f")}; {fmt(e["cpu_us_per_step_all"], ".0f")}'))
+    en = res.get('engine')
+    if en:
+        rows.append(('engine us/step wall; CPU', f'{fmt(en["us_per_step_wall"], ".1f")}; {fmt(en["us_per_step_cpu"], ".1f")}'))
+        rows.append(('  per core us (wall x CPU share): ' + ' / '.join(en['breakdown_cpu_us_per_step']),
+                     ' / '.join(f'{v:.1f}' for v in en['breakdown_cpu_us_per_step'].values())))
+    ex = res.get('experiment')
+    if ex:
+        rows.append((f'experiment 18 runs x {ex["record_s"]:g} s, feedforward, in-process: wall s (CLI / process)',
+                     f'{fmt(ex.get("wall_s"), ".1f")} / {fmt(ex.get("wall_s_total"), ".1f")}; '
+                     f'{fmt(ex.get("us_per_step_per_worker"), ".1f")} us/step/worker wall, '
+                     f'{fmt(ex.get("cpu_us_per_step"), ".1f")} CPU'))
+    w = res.get('waves')
+    if w:
+        rows.append((f'wave wrench() us/call wall [min..max]; CPU, N = {w["n_components"]}, {w["drag_columns"]} columns',
+                     f'{fmt(w["us_per_call"], ".1f")}  [{fmt(w["us_per_call"].get("min"), ".1f")} .. '
+                     f'{fmt(w["us_per_call"].get("max"), ".1f")}]; {fmt(w["cpu_us_per_call"], ".1f")}'))
+        for name, e in w.get('error_vs_brute_force', {}).items():
+            rows.append((f'  error vs brute force ({name}): max|err|/max|ref|; roll K; pitch M',
+                         f'{e["max_abs_err_over_max_abs"]:.1e}; {e["roll_K_rel_err"]:.1e}; {e["pitch_M_rel_err"]:.1e}'))
+    width = max(len(a) for a, _ in rows) if rows else 0
+    lines += [f'{a:<{width}}  {b}' for a, b in rows]
+    return '\n'.join(lines)
+
+
+# ---------------------------------------------------------------------- main
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument('--quick', action='store_true', help='smoke test: 10 s graph runs, short experiment')
+    ap.add_argument('--only', default='', help=f'comma-separated sections of: {", ".join(SECTIONS)}')
+    ap.add_argument('--repeats', type=int, default=3, help='repeats of each noisy figure (median reported)')
+    ap.add_argument('--duration', type=float, default=None, help='graph run length, s (default 60, quick 10)')
+    ap.add_argument('--out', default=str(HERE / 'results.json'))
+    ap.add_argument('--work', default=None, help='scratch folder for bags (default: a temporary one)')
+    args = ap.parse_args(argv)
+    only = [s for s in args.only.split(',') if s] or list(SECTIONS)
+    bad = [s for s in only if s not in SECTIONS]
+    if bad:
+        print(f'ERROR: unknown section(s) {", ".join(bad)}; allowed: {", ".join(SECTIONS)}', file=sys.stderr)
+        return 2
+    quick = args.quick
+    duration = args.duration or (10.0 if quick else 60.0)
+    repeats = max(1, args.repeats)
+    work = pathlib.Path(args.work) if args.work else pathlib.Path(tempfile.mkdtemp(prefix='auv-bench-'))
+    work.mkdir(parents=True, exist_ok=True)
+    t_start = time.monotonic()
+    res: dict = {'meta': {'machine': machine(), 'quick': quick, 'repeats': repeats, 'graph_duration_s': duration,
+                          'sections': only, 'load_start': loadavg(),
+                          'started': datetime.datetime.now().isoformat(timespec='seconds')}}
+    print(f'bench: {res["meta"]["machine"]["nproc"]} x {res["meta"]["machine"]["cpu_model"]}, load '
+          f'{res["meta"]["load_start"]}; sections {", ".join(only)}; scratch {work}', flush=True)
+
+    def save() -> None:
+        res['meta']['load_end'] = loadavg()
+        res['meta']['elapsed_s'] = round(time.monotonic() - t_start, 1)
+        pathlib.Path(args.out).write_text(json.dumps(res, indent=1, sort_keys=False) + '\n')
+
+    steps = [('waves', lambda: bench_waves(repeats + 2, 5000 if quick else 20000, brute=True)),
+             ('engine', lambda: bench_engine(repeats, 5.0 if quick else 10.0)),
+             ('dds', lambda: bench_dds(repeats, 1000 if quick else 3000, 300 if quick else 1000)),
+             ('skeleton', lambda: bench_skeleton(['graph', 'noclock', 'norec', 'min'],
+                                                 1 if quick else repeats, 2000 if quick else 5000)),
+             ('graph', lambda: bench_graph([1000.0, 100.0], duration, repeats, work)),
+             ('profile', lambda: bench_profile([1000.0, 100.0], {1000.0: 5.0 if quick else 10.0,
+                                                                 100.0: 10.0 if quick else 30.0}, work)),
+             ('experiment', lambda: bench_experiment(quick, work))]
+    try:
+        for name, fn in steps:
+            if name not in only:
+                continue
+            print(f'bench: {name} ...', flush=True)
+            t0 = time.monotonic()
+            try:
+                res[name] = fn()
+            except Exception as err:  # noqa: BLE001 - keep the other sections
+                res[name + '_error'] = f'{type(err).__name__}: {err}'
+                print(f'bench: {name} failed: {err}', file=sys.stderr, flush=True)
+            print(f'bench: {name} done in {time.monotonic() - t0:.0f} s', flush=True)
+            save()
+    finally:
+        save()
+        if not args.work:
+            shutil.rmtree(work, ignore_errors=True)
+    print()
+    print(table(res))
+    print(f'\nbench: results in {args.out}')
+    return 0 if not any(k.endswith('_error') for k in res) else 1
+
+
+if __name__ == '__main__':
+    sys.exit(main())
