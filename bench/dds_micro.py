@@ -19,6 +19,11 @@ Roles (``python bench/dds_micro.py ROLE [options]``; each prints one JSON line o
               ``min`` (one message each way per responder, no recorder, no /clock).
 
 Responders stop on SIGINT/SIGTERM and then print their CPU figures.
+
+Prototype switches, off by default and used by bench/prototypes/ to measure the proposals
+in docs/performance.md: ``BENCH_RAW=1`` makes the skeleton take raw CDR and read only the
+stamp with ``struct``; ``BENCH_REC_BATCH_MS=5`` makes the recorder stand-in sleep 5 ms and
+then take all that is ready; ``BENCH_QOS=best_effort`` swaps in best-effort, keep-last-1000.
 """
 from __future__ import annotations
 
@@ -28,6 +33,7 @@ import os
 import resource
 import signal
 import statistics
+import struct as _struct
 import sys
 import time
 
@@ -35,7 +41,13 @@ import rclpy
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
 from auv_plant.rosio import QOS_LOCKSTEP, LeanSpinner, ns_to_stamp, stamp_to_ns
+
+if os.environ.get('BENCH_QOS') == 'best_effort':
+    QOS_LOCKSTEP = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=1000, reliability=ReliabilityPolicy.BEST_EFFORT,
+                              durability=DurabilityPolicy.VOLATILE)
 
 _stop = [False]
 
@@ -299,6 +311,17 @@ def make_node(name: str, v: dict) -> Node:
     return Node(name)
 
 
+RAW = os.environ.get('BENCH_RAW') == '1'
+REC_BATCH_S = float(os.environ.get('BENCH_REC_BATCH_MS', '0')) / 1e3
+
+
+def _stamp(m) -> int:
+    if RAW:
+        sec, nsec = _struct.unpack_from('<iI', m, 4)
+        return sec * 1_000_000_000 + nsec
+    return stamp_to_ns(m.header.stamp)
+
+
 def _pubs(node: Node, keys: list[str]):
     types = message_types()
     return {k: node.create_publisher(types[TOPIC[k][1]], TOPIC[k][0], QOS_LOCKSTEP) for k in keys}
@@ -313,8 +336,8 @@ def role_sk_plant(args) -> dict:
     held: dict[str, set[int]] = {'fins_cmd': set(), 'wrench': set()}
 
     def box(key):
-        return lambda m: held[key].add(stamp_to_ns(m.header.stamp))
-    subs = [node.create_subscription(types[TOPIC[k][1]], TOPIC[k][0], box(k), QOS_LOCKSTEP)
+        return lambda m: held[key].add(_stamp(m))
+    subs = [node.create_subscription(types[TOPIC[k][1]], TOPIC[k][0], box(k), QOS_LOCKSTEP, raw=RAW)
             for k in ('fins_cmd', 'wrench')]
     spinner = LeanSpinner(node)
     wait_matched(node, [(pubs[k], readers_of(v, k)) for k in v['plant']], [(s, 1) for s in subs], spinner)
@@ -374,14 +397,14 @@ def role_sk_responder(args, who: str) -> dict:
 
     def cb(key):
         def f(m) -> None:
-            t_ns = stamp_to_ns(m.header.stamp)
+            t_ns = _stamp(m)
             if key == 'wrench':
                 return
             held[key].add(t_ns)
             reply(t_ns)
         return f
     for k in ins:
-        node.create_subscription(types[TOPIC[k][1]], TOPIC[k][0], cb(k), QOS_LOCKSTEP)
+        node.create_subscription(types[TOPIC[k][1]], TOPIC[k][0], cb(k), QOS_LOCKSTEP, raw=RAW)
     spinner = LeanSpinner(node)
     print('READY', flush=True)
     c0 = None
@@ -408,7 +431,12 @@ def role_sk_rec(args) -> dict:
     print('READY', flush=True)
     c0 = None
     while not _stop[0]:
-        spinner.spin_once(0.1)
+        if REC_BATCH_S and count[0]:
+            time.sleep(REC_BATCH_S)  # let the keep-all histories fill; one wake-up per batch
+            while spinner.spin_once(0.0):
+                pass
+        else:
+            spinner.spin_once(0.1)
         if c0 is None and count[0]:
             c0 = cpu_s()
     cpu = cpu_s() - (c0 or cpu_s())

@@ -18,7 +18,7 @@ Sections (``--only`` picks some; default all):
   transport, callbacks and cores (bench/profile_split.py);
 - ``engine``: the in-process engine's microseconds per step and per core;
 - ``experiment``: wall time of the full paper experiment (``python -m auv_sil.cli experiment
-  --disturbance feedforward``, its defaults: 18 runs, 300 s records, all cores);
+  --disturbance feedforward``, its defaults: 18 runs at the documented record length, all cores);
 - ``waves``: HullWaveLoads.wrench microseconds per call at the default N and hull grid, and
   its error against the brute-force integral of tests/test_hull_loads.py.
 
@@ -391,9 +391,12 @@ def bench_graph(rates: list[float], duration_s: float, repeats: int, work: pathl
             'messages_per_sim_s': median([r['messages'] / r['sim_s'] for r in ok if 'messages' in r and r['sim_s']]),
         }
         if ok:
-            # a 300 s paper run through the graph, start-up included
+            # one run of the documented record length through the graph, start-up included
+            from auv_sil.scenario import Scenario
+            record = Scenario().duration_s
             rtf, over = out[key]['rtf']['median'], out[key]['overhead_s']['median']
-            out[key]['runs_per_hour_300s'] = round(3600.0 / (300.0 / rtf + over), 1)
+            out[key]['record_s'] = record
+            out[key]['runs_per_hour'] = round(3600.0 / (record / rtf + over), 1)
     return out
 
 
@@ -470,6 +473,8 @@ def bench_experiment(quick: bool, work: pathlib.Path) -> dict:
     cmd = [sys.executable, '-m', 'auv_sil.cli', 'experiment', '--disturbance', 'feedforward', '--out', str(out_dir)]
     if quick:
         cmd += ['--duration', '20', '--transient', '5']
+    from auv_sil.scenario import Scenario
+    record_s = 20.0 if quick else Scenario().duration_s  # the documented record length (Scenario default)
     ru0 = resource.getrusage(resource.RUSAGE_CHILDREN)
     load0 = loadavg()
     t0 = time.monotonic()
@@ -478,7 +483,7 @@ def bench_experiment(quick: bool, work: pathlib.Path) -> dict:
     ru1 = resource.getrusage(resource.RUSAGE_CHILDREN)
     res = {'command': ' '.join(['python'] + cmd[1:-2]), 'exit': p.returncode, 'wall_s_total': round(wall, 2),
            'cpu_s_children': round(ru1.ru_utime + ru1.ru_stime - ru0.ru_utime - ru0.ru_stime, 2),
-           'record_s': 20.0 if quick else 300.0, 'load_start': load0, 'load_end': loadavg()}
+           'record_s': record_s, 'load_start': load0, 'load_end': loadavg()}
     m = re.search(r'(\d+) runs, (\d+) control steps in ([\d.]+) s wall \(([\d.]+) us per step per worker\)', p.stdout)
     if m:
         res.update(runs=int(m.group(1)), steps=int(m.group(2)), wall_s=float(m.group(3)),
@@ -584,7 +589,7 @@ def table(res: dict) -> str:
                      ' / '.join(fmt(e['peak_rss_mb'].get(r), '.0f') for r in ('plant', 'waves', 'controller', 'recorder'))))
         rows.append(('  bag bytes per simulated s; messages per simulated s',
                      f'{fmt(e["bag_bytes_per_sim_s"], ".0f")}; {fmt(e["messages_per_sim_s"], ".0f")}'))
-        rows.append(('  runs per hour (300 s record, one at a time)', fmt(e.get('runs_per_hour_300s'), '.1f')))
+        rows.append((f'  runs per hour ({e.get("record_s", 0):g} s record, one at a time)', fmt(e.get('runs_per_hour'), '.1f')))
     pr = res.get('profile', {})
     for key, e in pr.items():
         for node, d in e['nodes'].items():
