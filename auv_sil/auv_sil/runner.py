@@ -48,7 +48,7 @@ NODES = (  # (role, package, executable) in start order; the plant starts last
     ('controller', 'auv_controller', 'controller_node'),
     ('plant', 'auv_plant', 'plant_node'),
 )
-MIN_FREE_BYTES_PER_SIM_S = 200_000  # measured bag size is ~120 kB per simulated second at 1 kHz
+MIN_FREE_BYTES_PER_SIM_S = 600_000  # bags measure 441 kB per simulated second at 1 kHz (docs/performance.md)
 
 
 class RunFailed(RuntimeError):
