@@ -54,7 +54,8 @@ def test_nan_imu_and_fins_give_safe_state_fault_flag_one_log_and_recovery(ros_en
     """Sample trigger: NaN / inf IMU samples, then a NaN fin state, into a real controller node."""
     tc_ns = 1_000_000
     ctrl = start_node('auv_controller', 'controller_node',
-                      ['-p', 'disturbance:=none', '-p', 'trigger:=sample', '-p', 'control_rate_hz:=1000.0'],
+                      ['-p', 'disturbance:=none', '-p', 'trigger:=sample', '-p', 'control_rate_hz:=1000.0',
+                       '-p', 'model_terms:=measured'],
                       ros_env)
     peer = ImuInjector()
     try:
@@ -122,7 +123,8 @@ def test_stale_inputs_in_timer_mode_on_wall_time(ros_env):
     timeout = 0.25  # input_timeout_s
     ctrl = start_node('auv_controller', 'controller_node',
                       ['-p', 'disturbance:=none', '-p', 'trigger:=timer', '-p', 'use_sim_time:=false',
-                       '-p', 'control_rate_hz:=100.0', '-p', f'input_timeout_s:={timeout}'], ros_env)
+                       '-p', 'control_rate_hz:=100.0', '-p', f'input_timeout_s:={timeout}',
+                       '-p', 'model_terms:=measured'], ros_env)
     peer = ImuInjector()
     phases = [('good', True, True), ('imu silent', False, True), ('good again', True, True),
               ('fins silent', True, False), ('good at last', True, True)]

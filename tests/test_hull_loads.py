@@ -341,3 +341,84 @@ def test_wrench_and_elevation_share_one_evaluation_of_the_sea():
         w, zeta = model.wrench_and_elevation(t, eta, nu, nd)
         assert np.array_equal(w, model.wrench(t, eta, nu, nd))
         assert zeta == pytest.approx(float(model.elevation(t, eta[0], eta[1])), abs=1e-12)
+
+
+# ----------------------------------------------------------------- depth reference
+def _random_states(n: int, depth: float, seed: int = 11):
+    rng = np.random.default_rng(seed)
+    for k in range(n):
+        t = 0.53 * k + 0.1
+        eta = np.array([U0 * t, rng.normal(scale=0.3), depth, *rng.normal(scale=0.02, size=3)])
+        nu = np.array([U0, *rng.normal(scale=0.05, size=5)])
+        nd = rng.normal(scale=0.1, size=6)
+        yield t, eta, nu, nd
+
+
+@pytest.mark.parametrize("arms", [MomentArms.SEED, MomentArms.CROSS_PRODUCT])
+@pytest.mark.parametrize("gamma_deg,depth", [(45.0, 5.0), (90.0, 10.0), (135.0, 2.25)])
+def test_nominal_depth_equals_actual_at_that_depth_bit_for_bit(arms, gamma_deg, depth) -> None:
+    """NOMINAL at h_B = d is ACTUAL with eta[2] = d, bit for bit (wrench, parts, elevation)."""
+    from auv_waves import DepthReference
+
+    base = WaveParams(encounter_deg=gamma_deg, seed=2, moment_arms=arms)
+    actual = HullWaveLoads(base, 1e-3)
+    nominal = HullWaveLoads(WaveParams(encounter_deg=gamma_deg, seed=2, moment_arms=arms,
+                                       depth_reference=DepthReference.NOMINAL,
+                                       nominal_depth=depth), 1e-3)
+    for t, eta, nu, nd in _random_states(12, depth):
+        assert np.array_equal(nominal.wrench(t, eta, nu, nd), actual.wrench(t, eta, nu, nd))
+        w_n, z_n = nominal.wrench_and_elevation(t, eta, nu, nd)
+        w_a, z_a = actual.wrench_and_elevation(t, eta, nu, nd)
+        assert np.array_equal(w_n, w_a) and z_n == z_a
+        pn, pa = nominal.wrench_parts(t, eta, nu, nd), actual.wrench_parts(t, eta, nu, nd)
+        for name in ("drag", "inertia_wave", "inertia_body"):
+            assert np.array_equal(getattr(pn, name), getattr(pa, name)), name
+        assert np.array_equal(nominal.column_velocity(t, eta), actual.column_velocity(t, eta))
+
+
+def test_nominal_depth_ignores_the_actual_depth() -> None:
+    """With NOMINAL, eta[2] enters nowhere: the wrench is the same at any actual depth,
+    while ACTUAL changes with it (and the body motion still changes both)."""
+    from auv_waves import DepthReference
+
+    nominal = HullWaveLoads(WaveParams(encounter_deg=90.0, seed=4,
+                                       depth_reference=DepthReference.NOMINAL, nominal_depth=5.0),
+                            1e-3)
+    actual = HullWaveLoads(WaveParams(encounter_deg=90.0, seed=4), 1e-3)
+    for t, eta, nu, nd in _random_states(8, 5.0, seed=3):
+        ref = nominal.wrench(t, eta, nu, nd)
+        for d in (0.6, 3.0, 4.9, 7.5, 40.0):
+            moved = eta.copy()
+            moved[2] = d
+            assert np.array_equal(nominal.wrench(t, moved, nu, nd), ref)
+            assert not np.array_equal(actual.wrench(t, moved, nu, nd), actual.wrench(t, eta, nu, nd))
+        assert not np.array_equal(nominal.wrench(t, eta, nu * 1.1, nd), ref)  # relative motion kept
+
+
+def test_depth_reference_parse_mapping_and_validation() -> None:
+    from auv_waves import DepthReference
+
+    assert WaveParams().depth_reference is DepthReference.ACTUAL  # the core default
+    assert WaveParams().nominal_depth is None
+    assert DepthReference.parse("Nominal") is DepthReference.NOMINAL
+    assert DepthReference.parse("actual") is DepthReference.ACTUAL
+    p = WaveParams.from_mapping({"depth_reference": "nominal", "nominal_depth": 10})
+    assert p.depth_reference is DepthReference.NOMINAL and p.nominal_depth == 10.0
+    assert WaveParams.from_mapping({"nominal_depth": None}).nominal_depth is None
+    with pytest.raises(WaveParamError, match=r"^depth_reference = 'fixed' is not a known value: "
+                                             r"must be one of nominal, actual$"):
+        WaveParams.from_mapping({"depth_reference": "fixed"})
+    with pytest.raises(WaveParamError, match=r"^nominal_depth = None is out of range: must be > 0\.5 m"):
+        WaveParams(depth_reference=DepthReference.NOMINAL).validate()
+    with pytest.raises(WaveParamError, match=r"^nominal_depth = 0\.5 m is out of range: must be > 0\.5 "
+                                             r"and <= 10000 m$"):
+        WaveParams(depth_reference=DepthReference.NOMINAL, nominal_depth=0.5).validate()
+    with pytest.raises(WaveParamError, match=r"^nominal_depth = -5\.0 m is out of range"):
+        WaveParams.from_mapping({"depth_reference": "nominal", "nominal_depth": -5})
+    with pytest.raises(WaveParamError, match=r"^nominal_depth = nan m is out of range"):
+        HullWaveLoads(WaveParams(depth_reference=DepthReference.NOMINAL,
+                                 nominal_depth=float("nan")), 1e-3)
+    with pytest.raises(WaveParamError, match=r"^nominal_depth = 'deep' is out of range: must be a number"):
+        WaveParams.from_mapping({"depth_reference": "nominal", "nominal_depth": "deep"})
+    with pytest.raises(WaveParamError, match=r"^depth_reference = 'nominal' is not a DepthReference"):
+        WaveParams(depth_reference="nominal", nominal_depth=5.0).validate()  # type: ignore[arg-type]

@@ -423,3 +423,19 @@ def test_write_report_csv_roundtrip(sine_campaign, tmp_path):
     rows = list(csv.DictReader((tmp_path / 'r.csv').open()))
     assert len(rows) == 3
     assert {r['baseline'] for r in rows} == {next(r.name for r in rep.runs if r.mode == 'OFF')}
+
+
+def test_scenario_of_a_bag_stored_without_model_terms_or_depth_reference(tmp_path):
+    """A run stored before these fields existed ran the cores' defaults (measured, actual),
+    not the Scenario's (full, nominal); a run that stores them keeps them."""
+    from auv_controller.params import ModelTerms
+    from auv_waves.params import DepthReference
+
+    s = Scenario.from_mapping({'duration_s': 1.0, 'transient_s': 0.0})
+    old = {k: v for k, v in s.to_mapping().items() if k not in ('model_terms', 'depth_reference')}
+    for name, mapping, terms, ref in (('old', old, ModelTerms.MEASURED, DepthReference.ACTUAL),
+                                      ('new', s.to_mapping(), ModelTerms.FULL, DepthReference.NOMINAL)):
+        with BagWriter(tmp_path / name, custom_data={CUSTOM_DATA_KEY: json.dumps(mapping)}) as w:
+            w.add_topic('/clock', 'rosgraph_msgs/msg/Clock')
+        info = bag_scenario(tmp_path / name, metadata=BagReader(tmp_path / name).metadata)
+        assert (info.scenario.model_terms, info.scenario.depth_reference) == (terms, ref), name

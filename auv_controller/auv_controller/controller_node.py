@@ -1,7 +1,11 @@
 """Controller node: the integrated roll/pitch sliding-mode controller on ROS topics.
 
 Inputs: ``/auv/imu`` (attitude and body rates), ``/auv/fins/state`` (fin angles and rates),
-and in the paper's feedforward mode ``/waves/wrench``. Outputs: ``/auv/fins/cmd`` and
+in the paper's feedforward mode ``/waves/wrench``, and with ``model_terms`` paper or full
+(the default) the body velocity v, w, r from the ``/auv/odom`` twist (ground truth in SIL, a
+DVL-based odometry on a vehicle; docs/controller_findings.md), differenced over one period
+exactly as the in-process engine does. Messages are taken and published as serialized CDR
+(``auv_plant.cdr``). Outputs: ``/auv/fins/cmd`` and
 ``/controller/state``, stamped with the sample time.
 
 Two triggers (parameter ``trigger``):
@@ -27,16 +31,18 @@ import sys
 from auv_plant.fins import FinParams
 from auv_plant.frames import quaternion_enu_to_euler_ned
 from auv_plant.params import VehicleParams
-from auv_plant.rosio import (QOS_LOCKSTEP, TOPICS, LeanSpinner, ParamError, declare, ns_to_stamp,
-                             parse_counts, run_node, stamp_to_ns, stop_requested, wait_for_matches)
+from auv_plant import cdr
+from auv_plant.rosio import (FIN_NAMES, QOS_LOCKSTEP, TOPICS, LeanSpinner, ParamError, StampClock, declare,
+                             declare_clock_source, parse_counts, run_node, stop_requested, wait_for_matches)
 from auv_stab_msgs.msg import ControllerState, FinRateCommand
 from geometry_msgs.msg import WrenchStamped
+from nav_msgs.msg import Odometry
 from rclpy.node import Node
 from sensor_msgs.msg import Imu, JointState
 
 from auv_controller.allocation import safe_command
 from auv_controller.controller import IntegratedController
-from auv_controller.params import ControllerError, ControllerParams, ControlMode, Disturbance
+from auv_controller.params import ControllerError, ControllerParams, ControlMode, Disturbance, ModelTerms
 
 __all__ = ['ControllerNode', 'main']
 
@@ -46,7 +52,12 @@ _FAULT_TEXT = {
     ControllerState.FAULT_STALE_IMU: 'no IMU sample within input_timeout_s',
     ControllerState.FAULT_STALE_FINS: 'no fin state within input_timeout_s',
     ControllerState.FAULT_STALE_WAVES: 'no wave wrench within input_timeout_s (feedforward mode)',
+    ControllerState.FAULT_STALE_VELOCITY: 'no /auv/odom body velocity within input_timeout_s (model_terms paper/full)',
 }
+
+
+#: Samples held while waiting for the rest of a step; beyond this an input is missing.
+_MAX_PENDING = 2000
 
 
 def _finite(values) -> bool:
@@ -63,6 +74,9 @@ class ControllerNode:
         mode = d('mode', 'integrated', 'controller mode', choices=[m.name.lower() for m in ControlMode])
         dist = d('disturbance', 'feedforward', 'wave knowledge: feedforward of /waves/wrench, or none',
                  choices=[m.name.lower() for m in Disturbance])
+        terms = d('model_terms', 'full', 'terms of the inversion [40]/[47]: measured (IMU and fins '
+                  'only), paper (+ v, w terms as printed), full (+ rigid-body m zG v_dot); paper and full '
+                  'read v, w from /auv/odom twist', choices=[m.name.lower() for m in ModelTerms])
         rate = d('control_rate_hz', 1000.0, 'control rate 1/T (sample period of [49])', unit='Hz',
                  low=0.1, high=1000.0)
         self.trigger = d('trigger', 'sample', 'sample: one step per IMU sample (SIL); timer: own rate',
@@ -92,68 +106,106 @@ class ControllerNode:
                   low=0.0, high=10.0)
         try:
             self.params = ControllerParams(mode=ControlMode[mode.upper()], disturbance=Disturbance[dist.upper()],
-                                           T=1.0 / rate, **gains).validate()
+                                           model_terms=ModelTerms[terms.upper()], T=1.0 / rate,
+                                           **gains).validate()
             self.core = IntegratedController(self.params, VehicleParams(U0=speed), FinParams())
         except (ControllerError, ValueError) as err:
             raise ParamError(str(err)) from err
         self.tc_ns = int(round(1e9 / rate))
         self.feedforward = self.params.disturbance is Disturbance.FEEDFORWARD
+        self.coupled = self.params.model_terms is not ModelTerms.MEASURED
         qos = QOS_LOCKSTEP
         self.pub_cmd = node.create_publisher(FinRateCommand, TOPICS['fins_cmd'], qos)
         self.pub_state = node.create_publisher(ControllerState, TOPICS['controller_state'], qos)
-        node.create_subscription(Imu, TOPICS['imu'], self._on_imu, qos)
-        node.create_subscription(JointState, TOPICS['fins_state'], self._on_fins, qos)
-        node.create_subscription(WrenchStamped, TOPICS['wrench'], self._on_wrench, qos)
+        # Inputs are taken as serialized bytes and decoded with struct (auv_plant.cdr).
+        node.create_subscription(Imu, TOPICS['imu'], self._on_imu, qos, raw=True)
+        node.create_subscription(JointState, TOPICS['fins_state'], self._on_fins, qos, raw=True)
+        node.create_subscription(WrenchStamped, TOPICS['wrench'], self._on_wrench, qos, raw=True)
+        if self.coupled:
+            node.create_subscription(Odometry, TOPICS['odom'], self._on_odom, qos, raw=True)
+        self.clock = StampClock(node, declare_clock_source(node))
         self.spinner = LeanSpinner(node)
         self._imu: dict[int, tuple[float, ...]] = {}
         self._fins: dict[int, tuple[list[float], list[float]]] = {}
         self._wrench: dict[int, list[float]] = {}
+        self._vel: dict[int, tuple[float, float, float]] = {}  # (v, w, r) FRD from /auv/odom
+        self._vel_prev: tuple[int, tuple[float, float, float], tuple[float, float, float]] | None = None
         self._latest_wrench: tuple[int, list[float]] | None = None
         self._t_first: int | None = None
         self._fault = ControllerState.FAULT_NONE
         self._matched = not self.required
-        self.m_cmd, self.m_state = FinRateCommand(), ControllerState()
-        self.m_cmd.header.frame_id = self.m_state.header.frame_id = 'base_link'
-        self.m_state.mode = self.params.mode.value
-        self.m_state.disturbance = self.params.disturbance.value
+        self.enc_cmd = cdr.fin_rate_encoder('base_link')
+        self.enc_state = cdr.controller_state_encoder('base_link')
+        self.enc_state.set_byte('mode', self.params.mode.value)
+        self.enc_state.set_byte('disturbance', self.params.disturbance.value)
+        self._state_values = [0.0] * 6  # s1, s2, eps1, eps2, M_roll, M_pitch
         self.steps = 0
 
     # ------------------------------------------------------------------ inputs
-    def _on_imu(self, msg: Imu) -> None:
-        o, w = msg.orientation, msg.angular_velocity
-        quat = (o.x, o.y, o.z, o.w)
+    def _on_imu(self, data: bytes) -> None:
+        t_ns, quat, (wx, wy, wz), _ = cdr.decode_imu(data)
         if _finite(quat) and any(quat):
             phi, theta, _ = quaternion_enu_to_euler_ned(quat)
         else:
             phi = theta = math.nan
-        sample = (phi, theta, w.x, -w.y, -w.z)  # FLU -> FRD rates
-        t_ns = stamp_to_ns(msg.header.stamp)
-        self._imu[t_ns] = sample
+        self._imu[t_ns] = (phi, theta, wx, -wy, -wz)  # FLU -> FRD rates
         if self.trigger == 'sample':
             self._try_step(t_ns)
 
-    def _on_fins(self, msg: JointState) -> None:
-        t_ns = stamp_to_ns(msg.header.stamp)
-        pos, vel = list(msg.position), list(msg.velocity)
+    def _on_fins(self, data: bytes) -> None:
+        t_ns, names, pos, vel = cdr.decode_joint_state(data)
+        if names != FIN_NAMES and len(names) == len(pos) == len(vel) and set(FIN_NAMES) <= set(names):
+            index = [names.index(n) for n in FIN_NAMES]  # a driver may list the joints in any order
+            pos, vel = [pos[i] for i in index], [vel[i] for i in index]
         if len(pos) != 4 or len(vel) != 4:
             pos, vel = [math.nan] * 4, [math.nan] * 4
-        self._fins[t_ns] = (pos, vel)
+        self._fins[t_ns] = (list(pos), list(vel))
         if self.trigger == 'sample':
             self._try_step(t_ns)
 
-    def _on_wrench(self, msg: WrenchStamped) -> None:
-        f, m = msg.wrench.force, msg.wrench.torque
-        t_ns = stamp_to_ns(msg.header.stamp)
-        w = [f.x, -f.y, -f.z, m.x, -m.y, -m.z]  # FLU -> FRD
+    def _on_wrench(self, data: bytes) -> None:
+        t_ns, (fx, fy, fz, tx, ty, tz) = cdr.decode_wrench(data)
+        w = [fx, -fy, -fz, tx, -ty, -tz]  # FLU -> FRD
         self._latest_wrench = (t_ns, w)
         if self.feedforward and self.trigger == 'sample':
             self._wrench[t_ns] = w
             self._try_step(t_ns + self.tc_ns)
 
+    def _on_odom(self, data: bytes) -> None:
+        """Body velocity v, w, r (FRD) for ModelTerms PAPER / FULL (ground truth in SIL; a DVL
+        based odometry on a vehicle)."""
+        t_ns, _, (_, vy, vz, _, _, wz) = cdr.decode_odometry(data)
+        self._vel[t_ns] = (-vy, -vz, -wz)  # FLU -> FRD
+        if self.trigger == 'sample':
+            self._try_step(t_ns)
+
+    def _coupled_inputs(self, sample: tuple[int, tuple[float, float, float]] | None) -> dict[str, float]:
+        """v, w and the backward differences vdot, wdot, rdot over the last period for the
+        odometry ``sample`` (t_ns, (v, w, r)), as ``auv_waves.motion.BackwardDifference``
+        computes them in the engine: (a - b) / Tc, zero at the first sample. With the timer
+        trigger the divisor is the time between the two samples, and a sample used twice
+        keeps its rates."""
+        if sample is None:
+            return {}
+        t_ns, vel = sample
+        prev = self._vel_prev
+        if prev is None:
+            rates = (0.0, 0.0, 0.0)
+        elif prev[0] == t_ns:
+            rates = prev[2]
+        else:
+            tc = self.params.T if self.trigger == 'sample' else (t_ns - prev[0]) * 1e-9
+            v0, w0, r0 = prev[1]
+            rates = ((vel[0] - v0) / tc, (vel[1] - w0) / tc, (vel[2] - r0) / tc)
+        self._vel_prev = (t_ns, vel, rates)
+        return {'v': vel[0], 'w': vel[1], 'vdot': rates[0], 'wdot': rates[1], 'rdot': rates[2]}
+
     # ------------------------------------------------------------------ stepping
     def _try_step(self, t_ns: int) -> None:
         """Sample trigger: step for t_ns once the IMU, fin state (and wrench of t_ns - Tc) are held."""
-        if t_ns not in self._imu or t_ns not in self._fins:
+        if t_ns not in self._imu or t_ns not in self._fins or (self.coupled and t_ns not in self._vel):
+            if len(self._imu) > _MAX_PENDING:
+                self._starved()
             return
         if self._t_first is None:
             self._t_first = t_ns
@@ -163,13 +215,31 @@ class ControllerNode:
             if t_ns > self._t_first:
                 wrench = self._wrench.get(prev)
                 if wrench is None:
+                    if len(self._imu) > _MAX_PENDING:
+                        self._starved()
                     return  # W_{k-1} still in flight
         imu = self._imu.pop(t_ns)
         fins = self._fins.pop(t_ns)
-        for box in (self._imu, self._fins, self._wrench):  # drop anything older than this step
+        vel = (t_ns, self._vel.pop(t_ns)) if self.coupled else None
+        for box in (self._imu, self._fins, self._wrench, self._vel):  # drop anything older than this step
             for key in [k for k in box if k < t_ns - self.tc_ns]:
                 del box[key]
-        self._step(t_ns, imu, fins, wrench, fault=self._check(imu, fins))
+        self._step(t_ns, imu, fins, wrench, fault=self._check(imu, fins), vel=vel)
+
+    def _starved(self) -> None:
+        """Samples pile up without a step: name what is missing (once) and drop the oldest."""
+        missing = [topic for topic, box in ((TOPICS['fins_state'], self._fins),
+                                            (TOPICS['odom'], self._vel if self.coupled else None),
+                                            (TOPICS['wrench'], self._wrench if self.feedforward else None))
+                   if box is not None and not box]
+        self.node.get_logger().error(
+            f'{len(self._imu)} IMU samples and no control step: nothing on {", ".join(missing) or "a matching stamp"}'
+            f' (mode {self.params.mode.name.lower()}, disturbance {self.params.disturbance.name.lower()}, '
+            f'model_terms {self.params.model_terms.name.lower()}; model_terms measured needs no /auv/odom, '
+            f'disturbance none no /waves/wrench)', once=True)
+        for box in (self._imu, self._fins, self._vel, self._wrench):
+            while len(box) > _MAX_PENDING // 2:
+                del box[min(box)]
 
     def _check(self, imu, fins) -> int:
         if not _finite(imu):
@@ -178,43 +248,42 @@ class ControllerNode:
             return ControllerState.FAULT_NONFINITE_FINS
         return ControllerState.FAULT_NONE
 
-    def _step(self, t_ns: int, imu, fins, wrench, *, fault: int) -> None:
+    def _step(self, t_ns: int, imu, fins, wrench, *, fault: int, vel=None) -> None:  # noqa: C901
         if not self._matched:
             wait_for_matches(self.node, {TOPICS['fins_cmd']: self.pub_cmd,
                                          TOPICS['controller_state']: self.pub_state},
                              self.required, {}, {}, self.startup_timeout)
             self._matched = True
+        self.clock.set(t_ns)
         alpha, omega = fins
-        st = self.m_state
+        coupled = self._coupled_inputs(vel) if self.coupled else {}
+        values = self._state_values
+        saturated = False
         if fault == ControllerState.FAULT_NONE:
             phi, theta, p, q, r = imu
             # t = k T, computed as the engine computes it (bit-identical fading factor)
             t = ((t_ns - self._t_first) // self.tc_ns) * self.params.T if self.trigger == 'sample' \
                 else (t_ns - self._t_first) * 1e-9
             try:
-                out = self.core.step(t, phi, theta, p, q, r, alpha, omega, wrench)
+                out = self.core.step(t, phi, theta, p, q, r, alpha, omega, wrench, **coupled)
             except ControllerError:
                 fault = ControllerState.FAULT_NONFINITE_IMU
         if fault == ControllerState.FAULT_NONE:
             rates = out.omega_cmd
-            st.sliding_surface_roll, st.sliding_surface_pitch = out.s1, out.s2
-            st.reaching_gain_roll, st.reaching_gain_pitch = out.eps1, out.eps2
-            st.righting_moment_roll, st.righting_moment_pitch = out.M_roll_des, out.M_pitch_des
-            st.saturated = bool(out.saturated)
+            values[:] = (out.s1, out.s2, out.eps1, out.eps2, out.M_roll_des, out.M_pitch_des)
+            saturated = bool(out.saturated)
         else:
-            # safe_command handles non-finite fin states itself (such a fin is commanded 0)
+            # safe_command handles non-finite fin states itself (such a fin is commanded 0);
+            # the sliding surfaces and gains keep their last values
             rates = safe_command(alpha, omega, self.safe_rate, self.params.T)
-            st.righting_moment_roll = st.righting_moment_pitch = 0.0
-            st.saturated = False
+            values[4] = values[5] = 0.0
         self._report_fault(fault)
-        st.input_fault = fault != ControllerState.FAULT_NONE
-        st.fault = fault
-        cmd = self.m_cmd
-        ns_to_stamp(t_ns, cmd.header.stamp)
-        cmd.rate = list(rates)
-        st.header.stamp = cmd.header.stamp
-        self.pub_cmd.publish(cmd)
-        self.pub_state.publish(st)
+        enc = self.enc_state
+        enc.set_byte('saturated', saturated)
+        enc.set_byte('input_fault', fault != ControllerState.FAULT_NONE)
+        enc.set_byte('fault', fault)
+        self.pub_cmd.publish(self.enc_cmd.encode(t_ns, rates))
+        self.pub_state.publish(enc.encode(t_ns, values))
         self.steps += 1
 
     def _report_fault(self, fault: int) -> None:
@@ -248,12 +317,19 @@ class ControllerNode:
                 fault = fault or ControllerState.FAULT_STALE_WAVES
             else:
                 wrench = self._latest_wrench[1]
+        vel_t = max(self._vel) if self._vel else None
+        vel = None
+        if self.coupled:
+            if vel_t is None or now - vel_t > timeout_ns:
+                fault = fault or ControllerState.FAULT_STALE_VELOCITY
+            else:
+                vel = (vel_t, self._vel[vel_t])
         if fault == ControllerState.FAULT_NONE:
             fault = self._check(imu, fins)
-        for box, keep in ((self._imu, imu_t), (self._fins, fin_t)):
+        for box, keep in ((self._imu, imu_t), (self._fins, fin_t), (self._vel, vel_t)):
             for key in [k for k in box if k != keep]:
                 del box[key]
-        self._step(now, imu, fins, wrench, fault=fault)
+        self._step(now, imu, fins, wrench, fault=fault, vel=vel)
 
     def run(self) -> int:
         """Sample trigger: a lean loop over the subscriptions. Timer trigger: an executor."""

@@ -5,6 +5,8 @@
     use_sim_time: true
     mode: integrated              # off, roll_only, integrated
     disturbance: feedforward      # feedforward (the paper's: reads /waves/wrench) or none
+    model_terms: full             # full / paper read v, w from /auv/odom twist; measured: IMU + fins only
+    clock_source: topic           # with use_sim_time: topic (/clock) or stamps (follow the lockstep stamps)
     control_rate_hz: 1000.0       # T = 1 ms, seed [49]
     trigger: sample               # sample: one step per IMU sample (SIL); timer: own rate (vehicle)
     input_timeout_s: 0.5          # older inputs are faults (timer trigger)

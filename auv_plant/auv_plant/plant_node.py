@@ -33,9 +33,9 @@ from auv_plant.fins import FinParams
 from auv_plant.frames import quaternion_enu_from_euler_ned
 from auv_plant.model import Plant, PlantParams
 from auv_plant.params import PlantError, VehicleParams
-from auv_plant.rosio import (FIN_NAMES, QOS_LOCKSTEP, TOPICS, LeanSpinner, ParamError, StartupError,
-                             declare, ns_to_stamp, parse_counts, run_node, stamp_to_ns, stop_requested,
-                             wait_for_matches)
+from auv_plant import cdr
+from auv_plant.rosio import (FIN_NAMES, QOS_LOCKSTEP, TOPICS, LeanSpinner, ParamError, StampClock, StartupError,
+                             declare, parse_counts, run_node, stop_requested, wait_for_matches)
 
 __all__ = ['PlantNode', 'main']
 
@@ -101,40 +101,34 @@ class PlantNode:
         self.pub_imu = node.create_publisher(Imu, TOPICS['imu'], qos)
         self.pub_odom = node.create_publisher(Odometry, TOPICS['odom'], qos)
         self.pub_fins = node.create_publisher(JointState, TOPICS['fins_state'], qos)
-        self._cmd: dict[int, list[float]] = {}
+        self._cmd: dict[int, tuple[float, ...]] = {}
         self._wrench: dict[int, list[float]] = {}
-        self.sub_cmd = node.create_subscription(FinRateCommand, TOPICS['fins_cmd'], self._on_cmd, qos)
-        self.sub_wrench = node.create_subscription(WrenchStamped, TOPICS['wrench'], self._on_wrench, qos)
+        # Inputs are taken as serialized bytes and decoded with struct (auv_plant.cdr): the
+        # typed path would build a whole Python message per take to read a stamp and 4 or 6
+        # numbers.
+        self.sub_cmd = node.create_subscription(FinRateCommand, TOPICS['fins_cmd'], self._on_cmd, qos, raw=True)
+        self.sub_wrench = node.create_subscription(WrenchStamped, TOPICS['wrench'], self._on_wrench, qos,
+                                                   raw=True)
         # The plant is the clock's source: with use_sim_time its own sim clock is set directly
-        # from each /clock it publishes, not by taking its own message back over DDS (which
-        # costs a delivery and a take per step). rclpy offers no public hook: this uses the
-        # node's TimeSource as rclpy's own /clock callback does.
-        self._time_source = getattr(node, '_time_source', None)
-        if self._time_source is not None and self._time_source.ros_time_is_active:
-            sub = getattr(self._time_source, '_clock_sub', None)
-            if sub is not None:
-                node.destroy_subscription(sub)
-                self._time_source._clock_sub = None
-        else:
-            self._time_source = None
+        # from each step time it publishes on /clock, not by taking its own message back over
+        # DDS (a delivery and a take per step).
+        self.clock = StampClock(node, 'stamps')
         self.spinner = LeanSpinner(node)
-        # Messages are built once and refilled every step.
-        self.m_clock, self.m_imu, self.m_odom, self.m_fins = Clock(), Imu(), Odometry(), JointState()
-        self.m_imu.header.frame_id = 'base_link'
-        self.m_odom.header.frame_id = 'world'
-        self.m_odom.child_frame_id = 'base_link'
-        self.m_fins.header.frame_id = 'base_link'
-        self.m_fins.name = list(FIN_NAMES)
-        self.m_fins.effort = [0.0] * 4
+        # Outputs are encoded into per-topic templates (auv_plant.cdr), filled every step.
+        self.enc_odom = cdr.odometry_encoder('world', 'base_link')
+        self.enc_imu = cdr.imu_encoder('base_link')
+        self.enc_fins = cdr.joint_state_encoder(FIN_NAMES, 'base_link')
+        self.enc_clock = cdr.clock_encoder()
 
     # ------------------------------------------------------------------ inputs
-    def _on_cmd(self, msg: FinRateCommand) -> None:
-        self._cmd[stamp_to_ns(msg.header.stamp)] = msg.rate.tolist()
+    def _on_cmd(self, data: bytes) -> None:
+        t_ns, rate = cdr.decode_fin_rate(data)
+        self._cmd[t_ns] = rate
 
-    def _on_wrench(self, msg: WrenchStamped) -> None:
-        f, m = msg.wrench.force, msg.wrench.torque
+    def _on_wrench(self, data: bytes) -> None:
+        t_ns, (fx, fy, fz, tx, ty, tz) = cdr.decode_wrench(data)
         # body FLU (REP-103) -> FRD (the core's frame): y and z flip sign
-        self._wrench[stamp_to_ns(msg.header.stamp)] = [f.x, -f.y, -f.z, m.x, -m.y, -m.z]
+        self._wrench[t_ns] = [fx, -fy, -fz, tx, -ty, -tz]
 
     # ------------------------------------------------------------------ outputs
     def publish_state(self, t_ns: int) -> None:
@@ -144,36 +138,15 @@ class PlantNode:
         x = p.state_list()
         n, e, d, phi, theta, psi, u, v, w, pr, qr, rr = x[:12]
         alpha, omega = x[12:16], x[16:20]
-        qx, qy, qz, qw = quaternion_enu_from_euler_ned(phi, theta, psi)
-        odom = self.m_odom
-        ns_to_stamp(t_ns, odom.header.stamp)
-        pos = odom.pose.pose.position
-        pos.x, pos.y, pos.z = e, n, -d  # NED -> ENU
-        ori = odom.pose.pose.orientation
-        ori.x, ori.y, ori.z, ori.w = qx, qy, qz, qw
-        lin, ang = odom.twist.twist.linear, odom.twist.twist.angular
-        lin.x, lin.y, lin.z = u, -v, -w  # body FRD -> FLU
-        ang.x, ang.y, ang.z = pr, -qr, -rr
-        self.pub_odom.publish(odom)
-
-        fins = self.m_fins
-        fins.header.stamp = odom.header.stamp
-        fins.position = alpha
-        fins.velocity = omega
-        self.pub_fins.publish(fins)
-
-        imu = self.m_imu
-        imu.header.stamp = odom.header.stamp
-        imu.orientation = ori
-        imu.angular_velocity.x, imu.angular_velocity.y, imu.angular_velocity.z = pr, -qr, -rr
+        quat = quaternion_enu_from_euler_ned(phi, theta, psi)
+        ang = (pr, -qr, -rr)  # body FRD -> FLU
+        self.pub_odom.publish(self.enc_odom.encode(t_ns, (e, n, -d) + tuple(quat),  # NED -> ENU
+                                                   (u, -v, -w) + ang))
+        self.pub_fins.publish(self.enc_fins.encode(t_ns, alpha, omega))
         fx, fy, fz = self._specific_force(phi, theta, u, v, w, pr, qr, rr)
-        imu.linear_acceleration.x, imu.linear_acceleration.y, imu.linear_acceleration.z = fx, -fy, -fz
-        self.pub_imu.publish(imu)
-
-        ns_to_stamp(t_ns, self.m_clock.clock)
-        self.pub_clock.publish(self.m_clock)
-        if self._time_source is not None:
-            self._time_source.clock_callback(self.m_clock)
+        self.pub_imu.publish(self.enc_imu.encode(t_ns, quat, ang, (fx, -fy, -fz)))
+        self.pub_clock.publish(self.enc_clock.encode(t_ns))
+        self.clock.set(t_ns)
 
     def _specific_force(self, phi, theta, u, v, w, p, q, r) -> tuple[float, float, float]:
         """Accelerometer reading at the origin, body FRD (m/s^2): v_dot + omega x v - R^T g."""

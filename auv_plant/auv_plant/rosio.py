@@ -19,11 +19,13 @@ from typing import Any
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 from rclpy.exceptions import InvalidParameterValueException, ParameterException
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
+from rclpy.clock import ClockType
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.time import Time
 
 __all__ = ['TOPICS', 'QOS_LOCKSTEP', 'FIN_NAMES', 'ParamError', 'StartupError', 'declare', 'stamp_to_ns',
-           'ns_to_stamp', 'set_stamp', 'LeanSpinner', 'parse_counts', 'wait_for_matches', 'run_node', 'STOP', 'stop_requested', 'drain_publishers']
+           'ns_to_stamp', 'set_stamp', 'LeanSpinner', 'StampClock', 'declare_clock_source', 'parse_counts', 'wait_for_matches', 'run_node', 'STOP', 'stop_requested', 'drain_publishers']
 
 #: The topic contract (README, "Topics"). Values are the default names; every node lets
 #: them be remapped with the usual ``--ros-args -r old:=new``.
@@ -132,6 +134,51 @@ def ns_to_stamp(ns: int, stamp: Any) -> Any:
 
 
 set_stamp = ns_to_stamp
+
+
+class StampClock:
+    """``use_sim_time`` without a ``/clock`` subscription: the node's ROS clock is set from
+    the sim-time stamps the node is handling.
+
+    In the lockstep every message a node takes is stamped with the step time t_k that the
+    plant also publishes on ``/clock``, so a second ``/clock`` reader per node only repeats
+    what the stamps already say. Each such reader costs a DDS delivery and a take per step
+    (docs/performance.md: 9-14 % of the graph's CPU). With ``clock_source: stamps`` the node
+    drops rclpy's ``/clock`` subscription and sets its clock (``node.get_clock()``, log
+    stamps) to every new stamp, exactly as rclpy's ``TimeSource.clock_callback`` does with a
+    ``/clock`` message. With ``use_sim_time: false`` or ``clock_source: topic`` nothing is
+    changed. rclpy has no public hook for this; it uses the node's TimeSource as rclpy itself
+    does.
+    """
+
+    def __init__(self, node: Node, source: str) -> None:
+        ts = getattr(node, '_time_source', None)
+        self.active = source == 'stamps' and ts is not None and ts.ros_time_is_active
+        self._ts = ts
+        self._last = -1
+        if self.active:
+            sub = getattr(ts, '_clock_sub', None)
+            if sub is not None:
+                node.destroy_subscription(sub)
+                ts._clock_sub = None
+
+    def set(self, t_ns: int) -> None:
+        """Move the node's sim clock to ``t_ns`` (ignored unless newer than the last)."""
+        if self.active and t_ns > self._last:
+            self._last = t_ns
+            now = Time(nanoseconds=t_ns, clock_type=ClockType.ROS_TIME)
+            ts = self._ts
+            ts._last_time_set = now
+            for clock in ts._associated_clocks:
+                clock.set_ros_time_override(now)
+
+
+def declare_clock_source(node: Node) -> str:
+    """The ``clock_source`` parameter of the lockstep nodes (see :class:`StampClock`)."""
+    return declare(node, 'clock_source', 'topic',
+                   'with use_sim_time: topic = subscribe /clock (rclpy default); stamps = follow the '
+                   'stamps of the lockstep messages (no /clock reader, used by the SIL runner)',
+                   choices=['topic', 'stamps'])
 
 
 def parse_counts(entries: Iterable[str], what: str) -> dict[str, int]:

@@ -73,7 +73,8 @@ def cmd_experiment(args: argparse.Namespace) -> int:
         part = [r for r in rows if r.scenario.disturbance is dist]
         print(format_tables(part, title=f'\nIn-process experiment, disturbance = {dist.name.lower()}, '
                                         f'record {base.duration_s:g} s, statistics from {base.transient_s:g} s, '
-                                        f'seed {base.seed}'))
+                                        f'seed {base.seed}, model terms {base.model_terms.name.lower()}, '
+                                        f'depth reference {base.depth_reference.name.lower()}'))
     write_csv(out / 'results.csv', rows)
     steps = sum(r.scenario.n_steps for r in rows)
     cpu = sum(r.wall_s for r in rows)
@@ -300,7 +301,7 @@ def _add_bag_commands(sub, scenario_args, graph_args) -> None:
     p.add_argument('bag', help='the recorded bag')
     p.add_argument('--set', action='append', metavar='KEY=VALUE',
                    help='change a scenario field (not the sea: H13, T1, n_components, seed, encounter_deg, '
-                        'moment_arms)')
+                        'moment_arms, depth_reference)')
     p.add_argument('--param', action='append', metavar='ROLE.NAME=VALUE',
                    help='extra ROS parameter of a node, e.g. controller.gains.k1=2.0')
     p.add_argument('--out', default='bags', help='folder that receives the new bag')
@@ -328,7 +329,10 @@ def build_parser() -> argparse.ArgumentParser:
         p.add_argument('--duration', dest='duration_s', type=float, help='record length, s')
         p.add_argument('--transient', dest='transient_s', type=float, help='start of the statistics window, s')
         p.add_argument('--seed', type=int, help='sea realisation seed')
-        p.add_argument('--set', action='append', metavar='KEY=VALUE', help='override any scenario field')
+        p.add_argument('--set', action='append', metavar='KEY=VALUE',
+                       help='override any scenario field (auv_sil/config/scenario.yaml lists them), e.g. '
+                            'model_terms=measured (full, paper, measured) or depth_reference=actual '
+                            '(nominal, actual)')
 
     p = sub.add_parser('experiment', help="the paper's 18-run experiment in-process, per disturbance mode")
     scenario_args(p)

@@ -3,10 +3,14 @@
 The loop is the step order of ``docs/conventions.md``, the same one the node graph runs:
 
 1. the plant's state at t_k (what the plant node publishes);
-2. the wave wrench W_k from t_k, the odometry and the backward-difference acceleration
-   (``auv_waves.motion.BackwardDifference``), as the wave node computes it;
+2. the backward-difference acceleration nu_dot_k = (nu_k - nu_{k-1})/Tc of the odometry's
+   body velocity (``auv_waves.motion.BackwardDifference``, zero at k = 0), computed once,
+   and the wave wrench W_k from t_k, the odometry and nu_dot_k, as the wave node computes it;
 3. the controller's command u_k from the IMU attitude and rates and the fin state at t_k,
-   and in feedforward mode the wave wrench W_{k-1} (one period of delay);
+   in feedforward mode the wave wrench W_{k-1} (one period of delay), and, when its
+   ``model_terms`` is PAPER or FULL (the Scenario default), the body velocity v, w at t_k
+   and the same backward difference's v_dot, w_dot, r_dot (the controller node takes them
+   from the odometry twist with the same formula);
 4. the plant integrates t_k -> t_{k+1} with u_k and W_k held.
 
 The controller sees the attitude after the same Euler -> REP-103 quaternion -> Euler round
@@ -23,6 +27,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from auv_controller.controller import IntegratedController
+from auv_controller.params import ModelTerms
 from auv_plant.frames import quaternion_enu_from_euler_ned, quaternion_enu_to_euler_ned
 from auv_plant.model import Plant
 from auv_waves.loads import HullWaveLoads
@@ -103,6 +108,7 @@ def run(s: Scenario, *, record: bool = False) -> RunResult:
         k_log, m_log = np.empty(n), np.empty(n)
         a_log, w_log, c_log = np.empty((n, 4)), np.empty((n, 4)), np.empty((n, 4))
     wave_prev = [0.0] * 6
+    coupled = controller.params.model_terms is not ModelTerms.MEASURED  # needs v, w and rates
     t0 = time.perf_counter()
     for k in range(n):
         t = k * tc
@@ -110,9 +116,14 @@ def run(s: Scenario, *, record: bool = False) -> RunResult:
         eta, nu, alpha, omega = x[0:6], x[6:12], x[12:16], x[16:20]
         phi_log[k] = eta[3]
         theta_log[k] = eta[4]
-        wave = waves.wrench(t, eta, nu, motion.update(nu))
+        accel = motion.update(nu)
+        wave = waves.wrench(t, eta, nu, accel)
         phi, theta, _ = imu_attitude(eta[3], eta[4], eta[5])
-        out = controller.step(t, phi, theta, nu[3], nu[4], nu[5], alpha, omega, wave_prev)
+        if coupled:
+            out = controller.step(t, phi, theta, nu[3], nu[4], nu[5], alpha, omega, wave_prev,
+                                  v=nu[1], w=nu[2], vdot=accel[1], wdot=accel[2], rdot=accel[5])
+        else:
+            out = controller.step(t, phi, theta, nu[3], nu[4], nu[5], alpha, omega, wave_prev)
         plant.step(out.omega_cmd, wave, tc)
         if record:
             k_log[k], m_log[k] = wave[3], wave[4]

@@ -18,7 +18,8 @@ import struct
 import sys
 import time
 
-from auv_plant.rosio import QOS_LOCKSTEP, TOPIC_TYPES, LeanSpinner, ParamError, declare, run_node, stop_requested
+from auv_plant.rosio import (QOS_LOCKSTEP, TOPIC_TYPES, LeanSpinner, ParamError, StampClock, declare,
+                             declare_clock_source, run_node, stop_requested)
 from rclpy.node import Node
 
 from auv_sil.bag import BagError, BagWriter, QosProfile
@@ -55,6 +56,11 @@ class RecorderNode:
                           'TOPIC=pkg/msg/Type to record')
         self.drain_s = declare(node, 'drain_s', 0.3, 'after a stop signal, quiet time that ends the drain',
                                unit='s', low=0.0, high=60.0)
+        self.batch_s = 1e-3 * declare(
+            node, 'batch_ms', 5.0, 'after a wake-up, wait this long and then take everything ready '
+            '(one wake-up per batch instead of one per message; 0: take at once)', unit='ms',
+            low=0.0, high=1000.0)
+        self.clock = StampClock(node, declare_clock_source(node))
         if not out:
             raise ParamError('parameter output is empty; allowed: a path for the new bag directory')
         self.topics: dict[str, str] = {}
@@ -79,6 +85,7 @@ class RecorderNode:
     def _make_cb(self, topic: str):
         write = self.writer.write
         counts = self.counts
+        set_clock = self.clock.set if topic == '/clock' else None  # clock_source stamps: /clock's own data
 
         def cb(data: bytes) -> None:
             t = cdr_stamp_ns(data)
@@ -86,14 +93,21 @@ class RecorderNode:
             counts[topic] += 1
             if t > self.last_ns:
                 self.last_ns = t
+            if set_clock is not None:
+                set_clock(t)
         return cb
 
     def run(self) -> int:
         print(f'READY recorder {len(self.topics)} topics', flush=True)
         spin = self.spinner.spin_once
         try:
+            batch = self.batch_s
             while not stop_requested():
-                spin(0.1)
+                if spin(0.1) and batch > 0.0:
+                    # Keep-all histories hold what arrives meanwhile; one wake-up takes it all.
+                    time.sleep(batch)
+                    while spin(0.0):
+                        pass
             quiet_until = time.monotonic() + self.drain_s
             while time.monotonic() < quiet_until:
                 if spin(0.05):

@@ -40,7 +40,7 @@ __all__ = ['ReplayError', 'RecordedWaves', 'SEA_FIELDS', 'cdr_stamp_ns', 'record
 WRENCH = '/waves/wrench'
 ELEVATION = '/waves/elevation'
 #: Scenario fields that define the sea: in a replay the sea is the bag's, so they cannot change.
-SEA_FIELDS = ('H13', 'T1', 'n_components', 'seed', 'encounter_deg', 'moment_arms')
+SEA_FIELDS = ('H13', 'T1', 'n_components', 'seed', 'encounter_deg', 'moment_arms', 'depth_reference')
 
 
 class ReplayError(Exception):

@@ -456,13 +456,13 @@ def _from_node_params(side: pathlib.Path) -> dict[str, Any]:
     out: dict[str, Any] = {}
     waves = _yaml_params(side / 'waves.yaml')
     if 'bag' not in waves:  # a replay's wave node has no sea parameters
-        for key in ('H13', 'n_components', 'seed', 'encounter_deg', 'moment_arms', 'speed'):
+        for key in ('H13', 'n_components', 'seed', 'encounter_deg', 'moment_arms', 'depth_reference', 'speed'):
             if key in waves:
                 out[key] = waves[key]
         if 'T1' in waves:
             out['T1'] = None if float(waves['T1']) == 0.0 else waves['T1']
     ctrl = _yaml_params(side / 'controller.yaml')
-    for key in ('mode', 'disturbance', 'control_rate_hz', 'speed'):
+    for key in ('mode', 'disturbance', 'model_terms', 'control_rate_hz', 'speed'):
         if key in ctrl:
             out[key] = ctrl[key]
     plant = _yaml_params(side / 'plant.yaml')
@@ -476,7 +476,11 @@ def _from_node_params(side: pathlib.Path) -> dict[str, Any]:
 
 
 _CSV_FIELDS = ('depth_m', 'encounter_deg', 'mode', 'disturbance', 'seed', 'H13', 'duration_s', 'transient_s',
-               'control_rate_hz', 'actuator', 'moment_arms')
+               'control_rate_hz', 'actuator', 'moment_arms', 'model_terms', 'depth_reference')
+
+#: What a run stored without these fields (recorded before they existed) ran with: the
+#: controller core's and wave core's own defaults, not the Scenario's.
+_LEGACY_DEFAULTS = {'model_terms': 'measured', 'depth_reference': 'actual'}
 
 
 def _from_csv(root: pathlib.Path) -> dict[str, Any]:
@@ -542,6 +546,8 @@ def bag_scenario(bag: pathlib.Path | str, *, metadata: Mapping[str, Any] | None 
             sources.append('metadata custom_data')
     if not merged:
         return ScenarioInfo(None, [], transient_s is not None)
+    for key, value in _LEGACY_DEFAULTS.items():
+        merged.setdefault(key, value)
     known = {f.name for f in dataclasses.fields(Scenario)}
     merged = {k: v for k, v in merged.items() if k in known}
     transient_known = 'transient_s' in merged or transient_s is not None

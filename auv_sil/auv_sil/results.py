@@ -41,7 +41,8 @@ PAPER_TABLE_III = {
 CSV_COLUMNS = ['depth_m', 'encounter_deg', 'mode', 'disturbance', 'roll_var_deg2', 'pitch_var_deg2',
                'roll_efficiency_pct', 'pitch_efficiency_pct', 'roll_std_deg', 'pitch_std_deg',
                'roll_sig_amp_deg', 'pitch_sig_amp_deg', 'seed', 'H13', 'duration_s', 'transient_s',
-               'control_rate_hz', 'actuator', 'moment_arms', 'n_samples', 'wall_s', 'status', 'reason']
+               'control_rate_hz', 'actuator', 'moment_arms', 'model_terms', 'depth_reference', 'n_samples',
+               'wall_s', 'status', 'reason']
 
 
 @dataclass
@@ -63,7 +64,8 @@ class ResultRow:
         s = self.scenario.to_mapping()
         out: dict[str, object] = {k: s[k] for k in ('depth_m', 'encounter_deg', 'mode', 'disturbance',
                                                       'seed', 'H13', 'duration_s', 'transient_s',
-                                                      'control_rate_hz', 'actuator', 'moment_arms')}
+                                                      'control_rate_hz', 'actuator', 'moment_arms',
+                                                      'model_terms', 'depth_reference')}
         st = asdict(self.stats) if self.stats is not None else {}
         for key in ('roll_var_deg2', 'pitch_var_deg2', 'roll_std_deg', 'pitch_std_deg',
                     'roll_sig_amp_deg', 'pitch_sig_amp_deg', 'n_samples'):
@@ -78,9 +80,13 @@ class ResultRow:
 
 
 def _key(s: Scenario) -> tuple:
-    """Rows sharing a key are the same condition and sea, differing only in the mode."""
+    """Rows sharing a key are the same condition and sea, differing only in the mode.
+
+    ``depth_reference`` changes the loads, so the OFF run too; ``model_terms`` does not enter
+    (an OFF run is the same whatever terms its idle controller would invert)."""
     return (s.depth_m, s.encounter_deg, s.disturbance, s.seed, s.H13, s.T1, s.n_components,
-            s.duration_s, s.transient_s, s.control_rate_hz, s.actuator, s.moment_arms, s.speed)
+            s.duration_s, s.transient_s, s.control_rate_hz, s.actuator, s.moment_arms,
+            s.depth_reference, s.speed)
 
 
 def rows_with_efficiency(rows: Sequence[ResultRow]) -> list[ResultRow]:

@@ -37,6 +37,8 @@ from dataclasses import dataclass, field
 import yaml
 
 from auv_sil.results import ResultRow
+from auv_controller.params import ModelTerms
+
 from auv_sil.scenario import Disturbance, Scenario, ScenarioError, core_params
 
 __all__ = ['GraphOptions', 'GraphRun', 'RunFailed', 'node_parameters', 'run_graph', 'find_executable',
@@ -68,6 +70,11 @@ class GraphOptions:
     poll_s: float = 0.1
     python: str = sys.executable
     wave_source: str = 'model'  # 'model': the wave node; 'replay:<bag>': recorded wave loads
+    # 'stamps': the wave node, controller and recorder keep use_sim_time but follow the
+    # lockstep stamps instead of each reading /clock (rosio.StampClock); 'topic': rclpy's
+    # /clock subscription in every node (docs/performance.md has the cost of each)
+    clock_source: str = 'stamps'
+    recorder_batch_ms: float = 5.0  # the recorder takes its messages once per batch (0: per message)
     extra_params: dict[str, dict[str, object]] = field(default_factory=dict)  # role -> overrides
 
     def validate(self) -> GraphOptions:
@@ -85,6 +92,11 @@ class GraphOptions:
             raise RunFailed(f'on_timeout = {self.on_timeout!r} is not allowed; allowed: stop, hold')
         if not (self.wave_source == 'model' or self.wave_source.startswith('replay:')):
             raise RunFailed(f'wave_source = {self.wave_source!r} is not allowed; allowed: model, replay:<bag>')
+        if self.clock_source not in ('stamps', 'topic'):
+            raise RunFailed(f'clock_source = {self.clock_source!r} is not allowed; allowed: stamps, topic')
+        value = self.recorder_batch_ms
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0.0 <= value <= 1000.0:
+            raise RunFailed(f'recorder_batch_ms = {value!r} is out of range; allowed: 0 <= recorder_batch_ms <= 1000 ms')
         return self
 
 
@@ -113,15 +125,24 @@ def node_parameters(s: Scenario, *, bag_dir: pathlib.Path, options: GraphOptions
     feedforward = s.disturbance is Disturbance.FEEDFORWARD
     common = {'use_sim_time': True, 'control_rate_hz': float(s.control_rate_hz),
               'startup_timeout_s': float(options.startup_timeout_s)}
+    clock = {'clock_source': options.clock_source}
+    coupled = c.model_terms is not ModelTerms.MEASURED  # the controller also reads /auv/odom
+    # /clock readers: the recorder, plus the sim-time clocks of the wave node and controller
+    # when they read the topic (clock_source: topic)
+    clock_readers = 1 if options.clock_source == 'stamps' else 3
     params: dict[str, dict[str, object]] = {
-        'recorder': {'use_sim_time': True, 'output': str(bag_dir)},
+        'recorder': {'use_sim_time': True, 'output': str(bag_dir), **clock,
+                     'batch_ms': float(options.recorder_batch_ms)},
         'waves': {**common, 'H13': w.H13, 'T1': 0.0 if w.T1 is None else float(w.T1),
                   'n_components': w.n_components, 'seed': w.seed, 'encounter_deg': float(w.encounter_deg),
-                  'speed': float(w.speed), 'moment_arms': w.moment_arms.name.lower(),
+                  'speed': float(w.speed), 'moment_arms': w.moment_arms.name.lower(), **clock,
+                  'depth_reference': w.depth_reference.name.lower(),
+                  'nominal_depth_m': float(s.depth_m),
                   'required_subscribers': ['/waves/wrench=3' if feedforward else '/waves/wrench=2',
                                            '/waves/elevation=1']},
         'controller': {**common, 'mode': c.mode.name.lower(), 'disturbance': c.disturbance.name.lower(),
-                       'trigger': 'sample', 'speed': float(s.speed),
+                       'trigger': 'sample', 'speed': float(s.speed), 'model_terms': c.model_terms.name.lower(),
+                       **clock,
                        'required_subscribers': ['/auv/fins/cmd=2', '/controller/state=1']},
         'plant': {**common, 'duration_s': float(s.duration_s), 'plant_step_s': float(pl.h),
                   'depth_m': float(s.depth_m), 'initial_roll_deg': float(s.initial_roll_deg),
@@ -132,9 +153,10 @@ def node_parameters(s: Scenario, *, bag_dir: pathlib.Path, options: GraphOptions
                   'actuator.accel_max_deg_s2': math.degrees(pl.actuator.accel_max),
                   'lockstep_timeout_s': float(options.lockstep_timeout_s), 'on_timeout': options.on_timeout,
                   'progress_interval_s': float(options.progress_interval_s),
-                  # readers: odom (waves, recorder), imu and fin state (controller, recorder),
-                  # clock (the recorder and the sim-time clocks of the wave node and controller)
-                  'required_subscribers': ['/auv/odom=2', '/auv/imu=2', '/auv/fins/state=2', '/clock=3']},
+                  # readers: odom (waves, recorder, and the controller for model_terms paper or
+                  # full), imu and fin state (controller, recorder), clock (see above)
+                  'required_subscribers': [f'/auv/odom={3 if coupled else 2}', '/auv/imu=2', '/auv/fins/state=2',
+                                           f'/clock={clock_readers}']},
     }
     for role, extra in options.extra_params.items():
         params.setdefault(role, {}).update(extra)

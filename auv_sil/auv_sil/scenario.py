@@ -6,9 +6,24 @@ graph runner (:mod:`auv_sil.runner`) take. It maps onto the cores' own parameter
 that engine and graph are configured identically.
 
 Defaults are the seed paper's configuration (section 6, Table I): h1/3 = 1 m, U0 = 1.832
-m/s, the Table I gains, T = 1 ms, the ideal (unlimited) fin actuator. Every field is
-checked by :meth:`Scenario.validate`, which raises :class:`ScenarioError` with one line
-naming the field, the value and what is allowed.
+m/s, the Table I gains, T = 1 ms, the ideal (unlimited) fin actuator, and the paper's
+experiment conditions, which are not every core's own default:
+
+- ``model_terms = full``: the inversion [40]/[47] with the terms the paper prints in [34]
+  and [41] (the v, w, v_dot, w_dot, r_dot terms) plus the rigid-body m zG v_dot coupling
+  of the plant's roll row [2] that [34] leaves out (``auv_controller.params.ModelTerms``;
+  the controller core defaults to MEASURED, attitude and rates only). Its extra inputs
+  are the body velocity v, w (a DVL / odometry twist) and its backward difference over
+  the last control period. With MEASURED the law makes the roll 3-4 times worse than
+  uncontrolled on this coupled plant (``docs/controller_findings.md``).
+- ``depth_reference = nominal``: the wave loads are attenuated at the fixed depth
+  ``depth_m`` (h_B), the paper's fixed-depth condition (seed section 6; the vehicle is
+  assumed held there by a depth keeping loop outside this study). The wave core defaults
+  to ACTUAL (the vehicle's own depth), with which the uncontrolled vehicle rises and its
+  OFF baseline is inflated (``docs/model.md`` section 14.1).
+
+Every field is checked by :meth:`Scenario.validate`, which raises :class:`ScenarioError`
+with one line naming the field, the value and what is allowed.
 """
 from __future__ import annotations
 
@@ -19,16 +34,22 @@ from collections.abc import Mapping
 from dataclasses import dataclass, fields
 from typing import Any
 
-from auv_controller.params import ControllerParams, ControlMode, ControllerError, Disturbance
+from auv_controller.params import (
+    ControllerError,
+    ControllerParams,
+    ControlMode,
+    Disturbance,
+    ModelTerms,
+)
 from auv_plant.actuator import ActuatorMode, ActuatorParams
 from auv_plant.fins import FinParams
 from auv_plant.model import PlantParams
 from auv_plant.params import PlantParamError, VehicleParams
 from auv_waves.loads import check_size as check_wave_size
-from auv_waves.params import MomentArms, WaveError, WaveParams
+from auv_waves.params import DepthReference, MomentArms, WaveError, WaveParams
 
 __all__ = ['Scenario', 'ScenarioError', 'CoreParams', 'core_params', 'ControlMode', 'Disturbance',
-           'ActuatorMode', 'MomentArms']
+           'ActuatorMode', 'MomentArms', 'ModelTerms', 'DepthReference']
 
 #: The paper's experiment grid (section 6).
 PAPER_DEPTHS_M = (5.0, 10.0)
@@ -49,12 +70,21 @@ class Scenario:
     encounter_deg: float = 90.0  # encounter angle gamma (deg): 0 following, 90 beam, 180 head
     mode: ControlMode = ControlMode.INTEGRATED  # off, roll_only, integrated
     disturbance: Disturbance = Disturbance.FEEDFORWARD  # feedforward (paper) or none
+    # terms the inversion [40]/[47] keeps: full (the paper's experiment: [34]/[41] as printed,
+    # with v, w and their rates, plus the m zG v_dot coupling of the plant's roll row [2];
+    # inputs from the odometry twist and its backward difference), paper ([34]/[41] only) or
+    # measured (attitude and rates only, the controller core's default)
+    model_terms: ModelTerms = ModelTerms.FULL
     # --- sea (ITTC two-parameter spectrum [8])
     H13: float = 1.0  # significant wave height (m)
     T1: float | None = None  # mean period (s); None: 3.86 sqrt(H13) (ITTC one-parameter)
     n_components: int = 100  # wave components N (-)
     seed: int = 1  # sea realisation seed (-)
     moment_arms: MomentArms = MomentArms.SEED  # wave moment integrals: the seed's or the full r x dF
+    # depth that attenuates the wave loads: nominal (the paper's fixed h_B = depth_m, the
+    # vehicle assumed held there by a depth loop outside the study) or actual (its own
+    # depth, which drifts: the plant has no depth keeping; the wave core's default)
+    depth_reference: DepthReference = DepthReference.NOMINAL
     # --- vehicle and fins
     speed: float = 1.832  # surge speed U0 [1] (m/s)
     actuator: ActuatorMode = ActuatorMode.IDEAL  # fin actuator: ideal (paper) or limited
@@ -118,7 +148,8 @@ class Scenario:
         _check_real('encounter_deg', self.encounter_deg, low=0.0, high=360.0, unit='deg',
                     low_open=False, high_open=False)
         for name, enum_type in (('mode', ControlMode), ('disturbance', Disturbance),
-                                ('moment_arms', MomentArms), ('actuator', ActuatorMode)):
+                                ('model_terms', ModelTerms), ('moment_arms', MomentArms),
+                                ('depth_reference', DepthReference), ('actuator', ActuatorMode)):
             if not isinstance(getattr(self, name), enum_type):
                 raise ScenarioError(f'{name} = {getattr(self, name)!r} is not allowed; allowed: '
                                     f'{", ".join(m.name.lower() for m in enum_type)}')
@@ -146,20 +177,21 @@ class Scenario:
                                 f'periods; allowed: n * {self.control_period:g} s, n = 1, 2, ...')
         _check_real('transient_s', self.transient_s, low=0.0, high=self.duration_s, unit='s',
                     low_open=False)
-        # Deeper checks by the cores themselves (hull half-height, etc.).
+        # The start depth first (it is also the wave loads' nominal depth, which the wave
+        # core would otherwise refuse under its own name), then the cores' deeper checks.
+        params = core_params(self)
+        half_height = params.waves.R if params.waves.height is None else 0.5 * params.waves.height
+        if self.depth_m <= half_height:
+            raise ScenarioError(
+                f'depth_m = {self.depth_m:g} m puts the hull through the surface; allowed: '
+                f'> {half_height:g} m (the hull half-height)')
         try:
-            params = core_params(self)
             params.waves.validate()
             check_wave_size(params.waves)
             params.plant.validate()
             params.controller.validate()
         except (WaveError, PlantParamError, ControllerError) as err:
             raise ScenarioError(str(err)) from err
-        half_height = params.waves.R if params.waves.height is None else 0.5 * params.waves.height
-        if self.depth_m <= half_height:
-            raise ScenarioError(
-                f'depth_m = {self.depth_m:g} m puts the hull through the surface; allowed: '
-                f'> {half_height:g} m (the hull half-height)')
         return self
 
 
@@ -179,16 +211,19 @@ def core_params(s: Scenario) -> CoreParams:
                         h=s.plant_step_s)
     waves = WaveParams(H13=s.H13, T1=s.T1, n_components=s.n_components, seed=s.seed,
                        encounter_deg=s.encounter_deg, speed=s.speed, moment_arms=s.moment_arms,
+                       depth_reference=s.depth_reference, nominal_depth=s.depth_m,
                        rho=vehicle.rho, g=vehicle.g)
-    controller = ControllerParams(mode=s.mode, disturbance=s.disturbance, T=s.control_period)
+    controller = ControllerParams(mode=s.mode, disturbance=s.disturbance, T=s.control_period,
+                                  model_terms=s.model_terms)
     return CoreParams(waves=waves, plant=plant, controller=controller)
 
 
 # ---------------------------------------------------------------------- helpers
 def _convert(name: str, annotation: Any, value: Any) -> Any:
     text = str(annotation)
-    enum_types = {'ControlMode': ControlMode, 'Disturbance': Disturbance,
-                  'MomentArms': MomentArms, 'ActuatorMode': ActuatorMode}
+    enum_types = {'ControlMode': ControlMode, 'Disturbance': Disturbance, 'ModelTerms': ModelTerms,
+                  'MomentArms': MomentArms, 'DepthReference': DepthReference,
+                  'ActuatorMode': ActuatorMode}
     for type_name, enum_type in enum_types.items():
         if text.startswith(type_name):
             if isinstance(value, enum_type):

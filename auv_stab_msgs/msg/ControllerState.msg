@@ -46,4 +46,5 @@ uint8 FAULT_NONFINITE_FINS=2       # NaN or infinite fin angle or rate
 uint8 FAULT_STALE_IMU=3            # no IMU sample within the timeout
 uint8 FAULT_STALE_FINS=4           # no fin state within the timeout
 uint8 FAULT_STALE_WAVES=5          # feedforward mode and no wave wrench within the timeout
+uint8 FAULT_STALE_VELOCITY=6       # model_terms paper/full and no /auv/odom twist within the timeout
 uint8 fault

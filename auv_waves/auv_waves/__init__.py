@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from .loads import HullWaveLoads, WrenchParts
 from .params import (
+    DepthReference,
     MomentArms,
     PhaseReference,
     WaveError,
@@ -19,6 +20,7 @@ from .params import (
 from .sea import LongCrestedSea, encounter_frequency, irregular_sea, regular_sea
 
 __all__ = [
+    "DepthReference",
     "HullWaveLoads",
     "LongCrestedSea",
     "MomentArms",

@@ -18,7 +18,9 @@ The wave kinematics of each hull point r = (x, y, z) are those of the sea [6]-[7
 earth position of that point: phase th_i = w_i t - k_i (X0 + x cos g + y sin g) + eps_i and
 attenuation exp(-k_i (d + z)), where X0 = n cos(beta) + e sin(beta) is the vehicle's
 position along the wave direction beta, g = beta - psi0 the encounter angle and d the
-depth of the origin. Since cos(al_i - k_i xi) = cos(al_i) cos(k_i xi) + sin(al_i) sin(k_i xi),
+depth of the origin: with ``DepthReference.NOMINAL`` the fixed h_B = ``nominal_depth`` (the
+paper's condition, the vehicle assumed held at h_B by a depth keeping loop outside this
+study), with ``DepthReference.ACTUAL`` the vehicle's ``eta[2]``. Since cos(al_i - k_i xi) = cos(al_i) cos(k_i xi) + sin(al_i) sin(k_i xi),
 every integral is a fixed linear map of the 2N numbers e^{-k_i d} (cos al_i, sin al_i),
 al_i = w_i t - k_i X0 + eps_i: the maps are built once here, so that a call costs one
 exp and one cos over 2N values and three small matrix-vector products.
@@ -32,7 +34,14 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from .hull import ColumnQuadrature, HullGeometry, View, column_quadrature, volume_quadrature
-from .params import MomentArms, PhaseReference, WaveInputError, WaveParamError, WaveParams
+from .params import (
+    DepthReference,
+    MomentArms,
+    PhaseReference,
+    WaveInputError,
+    WaveParamError,
+    WaveParams,
+)
 from .sea import LongCrestedSea, encounter_frequency, sea_from_params
 
 __all__ = ["HullWaveLoads", "WrenchParts"]
@@ -135,8 +144,12 @@ class HullWaveLoads:
     Build once per run; :meth:`wrench` is then cheap (tens of microseconds at N = 100) and
     deterministic (same inputs, bit-identical output). Linear theory: the hull grid keeps
     the nominal orientation (roll = pitch = 0, heading psi0 = ``params.heading_deg``); the
-    vehicle's actual north/east position (or the nominal track) sets the wave phase and its
-    actual depth the attenuation.
+    vehicle's actual north/east position (or the nominal track) sets the wave phase, and the
+    depth of ``params.depth_reference`` the attenuation: NOMINAL the fixed
+    ``params.nominal_depth`` h_B (the paper's condition: the vehicle is assumed held at h_B
+    by a depth keeping loop outside this study, seed section 6 gives fixed depths), ACTUAL
+    the vehicle's ``eta[2]`` (follows the vehicle). The relative velocity and acceleration
+    of [13] are the same in both.
 
     Args:
         params: sea state, hull and options; validated here.
@@ -253,6 +266,11 @@ class HullWaveLoads:
             np.stack([np.concatenate([w, w]), -np.concatenate([k, k]),
                       np.concatenate([eps, eps - 0.5 * math.pi])], axis=1))  # (2N, 3)
         self._mk2 = -np.concatenate([k, k])
+        # DepthReference.NOMINAL: the attenuation e^{-k h_B} is fixed, computed once here
+        # (the same expression as the ACTUAL path, so both agree bit for bit at d = h_B)
+        self._att_nominal: NDArray[np.float64] | None = None
+        if params.depth_reference is DepthReference.NOMINAL:
+            self._att_nominal = np.exp(self._mk2 * float(params.nominal_depth))  # type: ignore[arg-type]
         self._amp_elev = np.ascontiguousarray(amp, dtype=np.float64)  # zeta = sum a_i cos(al_i) [4]
         self._cb, self._sb = math.cos(beta), math.sin(beta)
         self._odometry = params.phase_reference is PhaseReference.ODOMETRY
@@ -274,8 +292,9 @@ class HullWaveLoads:
 
     # ------------------------------------------------------------------ evaluation
     def _x(self, t: float, eta: ArrayLike, nu: ArrayLike, nu_dot: ArrayLike, *, elevation: bool = False):
-        """(2N + 12,) [e^{-k d} cos al | e^{-k d} sin al | nu | nu_dot], al = w t - k X0 + eps;
-        with ``elevation``, also the surface elevation sum a_i cos al_i (m) at (n, e)."""
+        """(2N + 12,) [e^{-k d} cos al | e^{-k d} sin al | nu | nu_dot], al = w t - k X0 + eps,
+        d = h_B (NOMINAL) or eta[2] (ACTUAL); with ``elevation``, also the surface elevation
+        sum a_i cos al_i (m) at (n, e)."""
         if self._odometry:
             X0 = eta[0] * self._cb + eta[1] * self._sb  # type: ignore[index]
         else:
@@ -286,7 +305,11 @@ class HullWaveLoads:
         np.dot(self._M3, (t, X0, 1.0), out=c)
         np.cos(c, out=c)
         zeta = float(self._amp_elev @ c[:self._n]) if elevation else 0.0
-        c *= np.exp(self._mk2 * eta[2])  # type: ignore[index]
+        att = self._att_nominal
+        if att is None:
+            c *= np.exp(self._mk2 * eta[2])  # type: ignore[index]
+        else:
+            c *= att
         x[n2:n2 + 6] = nu
         x[n2 + 6:] = nu_dot
         return (x, zeta) if elevation else x
@@ -317,7 +340,8 @@ class HullWaveLoads:
         Args:
             t: time (s).
             eta: (6,) [n e d phi theta psi] NED position (m) and Euler angles (rad); only
-                n, e (phase, ODOMETRY) and d (depth of the origin, > R) are used.
+                n, e (phase, ODOMETRY) and d (depth of the origin, > R; ACTUAL depth
+                reference only) are used.
             nu: (6,) [u v w p q r] body FRD velocities (m/s, rad/s); u includes the steady
                 U0, which is removed from the relative velocity.
             nu_dot: (6,) body accelerations (m/s^2, rad/s^2), e.g. a backward difference.

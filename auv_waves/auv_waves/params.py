@@ -17,6 +17,7 @@ from dataclasses import dataclass, fields
 __all__ = [
     "G",
     "RHO",
+    "DepthReference",
     "MomentArms",
     "PhaseReference",
     "WaveError",
@@ -69,7 +70,7 @@ class PhaseReference(enum.Enum):
         frequency w_e = w - k U cos(gamma) then follows from the vehicle's own advance.
     NOMINAL_TRACK: the straight nominal track n = U t cos(psi0), e = U t sin(psi0), whatever
         ``eta[0:2]`` says (for a plant that does not integrate its position). The depth is
-        always ``eta[2]``.
+        set separately, by :class:`DepthReference`.
     """
 
     ODOMETRY = 0
@@ -79,6 +80,30 @@ class PhaseReference(enum.Enum):
     def parse(cls, value: PhaseReference | str | int) -> PhaseReference:
         """Return the member named by ``value`` (member, case-insensitive name or value)."""
         return _parse_enum(cls, "phase_reference", value)
+
+
+class DepthReference(enum.Enum):
+    """Which depth of the hull axis the wave kinematics are attenuated with, e^{-k (d + z)} [5]-[7].
+
+    NOMINAL: the fixed ``WaveParams.nominal_depth`` h_B, whatever ``eta[2]`` says. This is
+        the paper's condition: the vehicle is assumed held at h_B by a depth keeping loop
+        outside this study (seed section 6 gives fixed depths of 5 m and 10 m, and [5]-[6]
+        attenuate with that h_B). Without it the uncontrolled vehicle of this bench rises
+        and the loads grow as it does (docs/model.md section 14.1).
+    ACTUAL: the vehicle's actual depth ``eta[2]``: the attenuation follows the vehicle (for
+        a plant with its own depth keeping, or to study the drift).
+
+    Only the attenuation changes; the phase (``PhaseReference``) and the relative velocity
+    and acceleration of [13] are the same in both.
+    """
+
+    NOMINAL = "nominal"
+    ACTUAL = "actual"
+
+    @classmethod
+    def parse(cls, value: DepthReference | str) -> DepthReference:
+        """Return the member named by ``value`` (member, or case-insensitive name or value)."""
+        return _parse_enum(cls, "depth_reference", value)
 
 
 @dataclass(frozen=True, kw_only=True)
@@ -101,6 +126,10 @@ class WaveParams:
     speed: float = 1.832  # vehicle surge speed U = U0 [1] (m/s)
     heading_deg: float = 0.0  # nominal heading psi0 of the hull grid and track (deg from north)
     phase_reference: PhaseReference = PhaseReference.ODOMETRY  # where the phase is taken
+    # which depth attenuates the kinematics: ACTUAL eta[2] (follows the vehicle) or NOMINAL
+    # h_B = nominal_depth (the paper's fixed depth; see DepthReference)
+    depth_reference: DepthReference = DepthReference.ACTUAL
+    nominal_depth: float | None = None  # h_B of NOMINAL, depth of the hull axis (m); > R
     # --- water
     rho: float = RHO  # sea-water density (kg/m^3)
     g: float = G  # gravity (m/s^2)
@@ -193,15 +222,31 @@ class WaveParams:
             raise WaveParamError(
                 f"phase_reference = {self.phase_reference!r} is not a PhaseReference; "
                 "use PhaseReference.parse()")
+        if not isinstance(self.depth_reference, DepthReference):
+            DepthReference.parse(self.depth_reference)
+            raise WaveParamError(
+                f"depth_reference = {self.depth_reference!r} is not a DepthReference; "
+                "use DepthReference.parse()")
+        if self.depth_reference is DepthReference.NOMINAL:
+            if self.nominal_depth is None:
+                raise WaveParamError(
+                    f"nominal_depth = None is out of range: must be > {float(self.R):g} m (R) "
+                    "and <= 10000 m when depth_reference = nominal")
+            _check("nominal_depth", self.nominal_depth, "m", float(self.R), 10_000.0,
+                   lo_open=True)
+        elif self.nominal_depth is not None:
+            _check("nominal_depth", self.nominal_depth, "m", float(self.R), 10_000.0,
+                   lo_open=True)
         return self
 
     @classmethod
     def from_mapping(cls, values: Mapping[str, object]) -> WaveParams:
         """Build validated parameters from a mapping (e.g. a YAML section).
 
-        Keys are the field names; ``moment_arms`` and ``phase_reference`` may be names
-        ("cross_product", "seed"; "odometry", "nominal_track"); ``T1``, ``w_min``, ``w_max``
-        and ``height`` may be None. Missing keys keep their defaults.
+        Keys are the field names; ``moment_arms``, ``phase_reference`` and
+        ``depth_reference`` may be names ("cross_product", "seed"; "odometry",
+        "nominal_track"; "nominal", "actual"); ``T1``, ``w_min``, ``w_max``, ``height`` and
+        ``nominal_depth`` may be None. Missing keys keep their defaults.
 
         Raises:
             WaveParamError: unknown key, wrong type or value out of range.
@@ -216,6 +261,8 @@ class WaveParams:
                 value = MomentArms.parse(value)  # type: ignore[arg-type]
             elif key == "phase_reference":
                 value = PhaseReference.parse(value)  # type: ignore[arg-type]
+            elif key == "depth_reference":
+                value = DepthReference.parse(value)  # type: ignore[arg-type]
             elif key in ("relative_velocity", "relative_acceleration"):
                 if not isinstance(value, bool):
                     raise WaveParamError(
@@ -223,7 +270,7 @@ class WaveParams:
             elif key in ("n_components", "seed", "n_axial", "n_transverse", "n_azimuth"):
                 if not (isinstance(value, int) and not isinstance(value, bool)):
                     raise WaveParamError(f"{key} = {value!r} is out of range: must be an integer")
-            elif value is None and key in ("T1", "w_min", "w_max", "height"):
+            elif value is None and key in ("T1", "w_min", "w_max", "height", "nominal_depth"):
                 pass
             elif _is_real(value):
                 value = float(value)  # type: ignore[arg-type]

@@ -9,11 +9,11 @@ Run alone: ``tools/ros2run auv_waves wave_node --ros-args --params-file auv_wave
 from __future__ import annotations
 
 import sys
-import time
 
 from auv_plant.frames import quaternion_enu_to_euler_ned
-from auv_plant.rosio import (QOS_LOCKSTEP, TOPICS, LeanSpinner, ParamError, declare, ns_to_stamp,
-                             parse_counts, run_node, stamp_to_ns, stop_requested, wait_for_matches)
+from auv_plant import cdr
+from auv_plant.rosio import (QOS_LOCKSTEP, TOPICS, LeanSpinner, ParamError, StampClock, declare,
+                             declare_clock_source, parse_counts, run_node, stop_requested, wait_for_matches)
 from auv_stab_msgs.msg import WaveElevation
 from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
@@ -21,7 +21,7 @@ from rclpy.node import Node
 
 from auv_waves.loads import HullWaveLoads
 from auv_waves.motion import BackwardDifference
-from auv_waves.params import MomentArms, PhaseReference, WaveError, WaveParams
+from auv_waves.params import DepthReference, MomentArms, PhaseReference, WaveError, WaveParams
 
 __all__ = ['WaveNode', 'declare_wave_params', 'main']
 
@@ -45,6 +45,11 @@ def declare_wave_params(node: Node) -> dict[str, object]:
                          choices=[m.name.lower() for m in MomentArms]),
         'phase_reference': d('phase_reference', 'odometry', 'where the wave phase is taken',
                              choices=[m.name.lower() for m in PhaseReference]),
+        'depth_reference': d('depth_reference', 'nominal', 'depth that attenuates the waves: nominal = '
+                             'nominal_depth_m (the paper: depth held at h_B), actual = the odometry depth',
+                             choices=[m.name.lower() for m in DepthReference]),
+        'nominal_depth': d('nominal_depth_m', 5.0, 'h_B of depth_reference nominal (match the plant depth_m)',
+                           unit='m', low=0.0, high=1.0e4),
         'relative_velocity': d('relative_velocity', True, 'drag on the relative velocity V_W - V [11], [13]'),
         'relative_acceleration': d('relative_acceleration', True,
                                    'inertia on the relative acceleration a_W - a [12], [13]'),
@@ -79,38 +84,31 @@ class WaveNode:
         self.motion = BackwardDifference(self.tc)
         self.pub_wrench = node.create_publisher(WrenchStamped, TOPICS['wrench'], QOS_LOCKSTEP)
         self.pub_elev = node.create_publisher(WaveElevation, TOPICS['elevation'], QOS_LOCKSTEP)
-        self.sub_odom = node.create_subscription(Odometry, TOPICS['odom'], self._on_odom, QOS_LOCKSTEP)
+        # Taken as serialized bytes and decoded with struct (auv_plant.cdr); replies encoded
+        # into templates. Same numbers as the typed path, a fraction of its cost.
+        self.sub_odom = node.create_subscription(Odometry, TOPICS['odom'], self._on_odom, QOS_LOCKSTEP, raw=True)
+        self.clock = StampClock(node, declare_clock_source(node))
         self.spinner = LeanSpinner(node)
-        self.m_wrench, self.m_elev = WrenchStamped(), WaveElevation()
-        self.m_wrench.header.frame_id = 'base_link'
-        self.m_elev.header.frame_id = 'world'
+        self.enc_wrench = cdr.wrench_encoder('base_link')
+        self.enc_elev = cdr.elevation_encoder('world')
         self._matched = not self.required
         self.replies = 0
 
-    def _on_odom(self, msg: Odometry) -> None:
+    def _on_odom(self, data: bytes) -> None:
         if not self._matched:
             wait_for_matches(self.node, {TOPICS['wrench']: self.pub_wrench, TOPICS['elevation']: self.pub_elev},
                              self.required, {}, {}, self.startup_timeout)
             self._matched = True
-        t_ns = stamp_to_ns(msg.header.stamp)
+        t_ns, (px, py, pz, qx, qy, qz, qw), (vx, vy, vz, wx, wy, wz) = cdr.decode_odometry(data)
+        self.clock.set(t_ns)
         t = round(t_ns / self.tc_ns) * self.tc  # t_k = k Tc, as the engine computes it
-        pos, ori = msg.pose.pose.position, msg.pose.pose.orientation
-        lin, ang = msg.twist.twist.linear, msg.twist.twist.angular
-        phi, theta, psi = quaternion_enu_to_euler_ned((ori.x, ori.y, ori.z, ori.w))
-        eta = [pos.y, pos.x, -pos.z, phi, theta, psi]  # ENU -> NED
-        nu = [lin.x, -lin.y, -lin.z, ang.x, -ang.y, -ang.z]  # body FLU -> FRD
+        phi, theta, psi = quaternion_enu_to_euler_ned((qx, qy, qz, qw))
+        eta = [py, px, -pz, phi, theta, psi]  # ENU -> NED
+        nu = [vx, -vy, -vz, wx, -wy, -wz]  # body FLU -> FRD
         wrench, zeta = self.loads.wrench_and_elevation(t, eta, nu, self.motion.update(nu))
         w = wrench.tolist()
-        m = self.m_wrench
-        m.header.stamp = msg.header.stamp
-        f, tq = m.wrench.force, m.wrench.torque
-        f.x, f.y, f.z = w[0], -w[1], -w[2]  # FRD -> FLU
-        tq.x, tq.y, tq.z = w[3], -w[4], -w[5]
-        self.pub_wrench.publish(m)
-        e = self.m_elev
-        e.header.stamp = msg.header.stamp
-        e.elevation = zeta
-        self.pub_elev.publish(e)
+        self.pub_wrench.publish(self.enc_wrench.encode(t_ns, (w[0], -w[1], -w[2], w[3], -w[4], -w[5])))  # FRD -> FLU
+        self.pub_elev.publish(self.enc_elev.encode(t_ns, (zeta,)))
         self.replies += 1
 
     def run(self) -> int:

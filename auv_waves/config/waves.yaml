@@ -12,6 +12,9 @@
     heading_deg: 0.0
     moment_arms: seed             # the seed's moment integrals (docs/model.md); or cross_product
     phase_reference: odometry     # phase at the vehicle's odometry position; or nominal_track
+    depth_reference: nominal      # attenuate at nominal_depth_m (the paper's fixed depth); or actual
+    nominal_depth_m: 5.0          # h_B (m); match the plant's depth_m
+    clock_source: topic           # with use_sim_time: topic (/clock) or stamps (follow the odometry stamps)
     relative_velocity: true       # drag on V_W - V (seed [11], [13])
     relative_acceleration: true   # inertia on a_W - a (seed [12], [13])
     C_D: 1.0

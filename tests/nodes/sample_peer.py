@@ -2,7 +2,7 @@
 
 - :class:`ImuInjector` plays the plant for a real controller node: it publishes
   ``/auv/imu`` and ``/auv/fins/state`` samples with matching stamps (the controller's
-  ``sample`` trigger needs both), optionally NaN / infinite ones, and records every
+  ``sample`` trigger needs both; with ``model_terms`` paper/full also ``/auv/odom``), optionally NaN / infinite ones, and records every
   ``/auv/fins/cmd`` and ``/controller/state`` it gets back.
 - :class:`CommandPeer` plays the controller (and the wave node) for a real plant node: it
   answers each ``/auv/fins/state`` stamped t_k with a ``/auv/fins/cmd`` and/or a
@@ -22,6 +22,7 @@ from auv_plant.frames import euler_ned_to_quaternion_enu
 from auv_plant.rosio import QOS_LOCKSTEP, TOPICS, FIN_NAMES, ns_to_stamp, stamp_to_ns
 from auv_stab_msgs.msg import ControllerState, FinRateCommand
 from geometry_msgs.msg import WrenchStamped
+from nav_msgs.msg import Odometry
 from rclpy.executors import SingleThreadedExecutor
 from sensor_msgs.msg import Imu, JointState
 
@@ -63,6 +64,7 @@ class ImuInjector(_Peer):
         node = self.node
         self.pub_imu = node.create_publisher(Imu, TOPICS['imu'], QOS_LOCKSTEP)
         self.pub_fins = node.create_publisher(JointState, TOPICS['fins_state'], QOS_LOCKSTEP)
+        self.pub_odom = node.create_publisher(Odometry, TOPICS['odom'], QOS_LOCKSTEP)
         self.cmds: dict[int, list[float]] = {}
         self.states: dict[int, tuple[bool, int]] = {}
         self.order: list[int] = []
@@ -103,6 +105,17 @@ class ImuInjector(_Peer):
             p = math.inf
         msg.angular_velocity.x, msg.angular_velocity.y, msg.angular_velocity.z = p, -q, -r  # FRD -> FLU
         self.pub_imu.publish(msg)
+
+    def publish_odom(self, t_ns: int, *, v: float = 0.0, w: float = 0.0, r: float = 0.0) -> None:
+        """One odometry sample with body sway v, heave w (m/s) and yaw rate r (rad/s), FRD."""
+        msg = Odometry()
+        ns_to_stamp(t_ns, msg.header.stamp)
+        msg.header.frame_id, msg.child_frame_id = 'world', 'base_link'
+        msg.pose.pose.orientation.w = 1.0
+        lin, ang = msg.twist.twist.linear, msg.twist.twist.angular
+        lin.x, lin.y, lin.z = 1.832, -v, -w  # FRD -> FLU
+        ang.z = -r
+        self.pub_odom.publish(msg)
 
     def publish_fins(self, t_ns: int, alpha: Sequence[float], omega: Sequence[float], *,
                      fault: str | None = None) -> None:

@@ -1,0 +1,297 @@
+"""CDR (XCDR1, little endian) encoders and decoders for the bench's lockstep messages.
+
+Why: in the 1 kHz lockstep every node handles 2 to 5 messages per millisecond, and rclpy's
+typed path builds a Python message object for every take (98 us for an ``Odometry`` on the
+bench machine) and converts one back to C for every publish. The nodes read and write only
+a few fields, so they take and publish the serialized bytes and decode/encode those fields
+here with :mod:`struct` (0.3 to 3 us). docs/performance.md has the measurements.
+
+The layouts are the standard ROS 2 ones (``rosidl`` + Fast CDR, as ``rclpy.serialization``
+produces them): a 4-byte encapsulation header ``00 01 00 00`` (CDR little endian), then the
+fields in order, each primitive aligned to its size counted from the end of that header,
+strings as ``uint32`` length (with the NUL) + bytes + NUL, sequences as ``uint32`` count +
+elements. ``tests/test_cdr.py`` checks every encoder against ``serialize_message`` and
+every decoder against ``deserialize_message``, byte for byte and bit for bit.
+
+Pure Python: no rclpy import (the encoders return ``bytes``, which ``Publisher.publish``
+sends as a serialized message).
+"""
+from __future__ import annotations
+
+import struct
+from collections.abc import Sequence
+
+__all__ = ['CdrError', 'stamp_ns', 'Encoder', 'odometry_encoder', 'imu_encoder', 'joint_state_encoder',
+           'wrench_encoder', 'clock_encoder', 'fin_rate_encoder', 'controller_state_encoder',
+           'elevation_encoder', 'decode_odometry', 'decode_imu', 'decode_joint_state', 'decode_wrench',
+           'decode_fin_rate', 'decode_clock']
+
+_HEADER = b'\x00\x01\x00\x00'  # CDR_LE encapsulation, options 0
+_u32 = struct.Struct('<I').unpack_from
+_stamp = struct.Struct('<iI')
+_d3 = struct.Struct('<3d')
+_d4 = struct.Struct('<4d')
+_d6 = struct.Struct('<6d')
+_d7 = struct.Struct('<7d')
+_NSEC = 1_000_000_000
+
+
+class CdrError(ValueError):
+    """Serialized bytes do not have the layout of the expected message (one-line message)."""
+
+
+def _align(off: int, n: int) -> int:
+    """Offset ``off`` (from the buffer start) aligned to ``n`` relative to the CDR origin (4)."""
+    return 4 + ((off - 4 + n - 1) // n) * n
+
+
+def stamp_ns(data: bytes) -> int:
+    """``header.stamp`` (or ``Clock.clock``) of a serialized message, integer nanoseconds."""
+    sec, nsec = _stamp.unpack_from(data, 4)
+    return sec * _NSEC + nsec
+
+
+# ---------------------------------------------------------------------------- encoders
+class _Layout:
+    """Builds a message template field by field and remembers where the variable parts go."""
+
+    def __init__(self) -> None:
+        self.buf = bytearray(_HEADER)
+
+    def pad(self, n: int) -> int:
+        off = _align(len(self.buf), n)
+        self.buf.extend(b'\x00' * (off - len(self.buf)))
+        return off
+
+    def time(self) -> int:
+        off = self.pad(4)
+        self.buf.extend(b'\x00' * 8)
+        return off
+
+    def string(self, text: str) -> None:
+        raw = text.encode() + b'\x00'
+        self.pad(4)
+        self.buf.extend(struct.pack('<I', len(raw)) + raw)
+
+    def header(self, frame_id: str) -> int:
+        off = self.time()
+        self.string(frame_id)
+        return off
+
+    def doubles(self, n: int, values: Sequence[float] | None = None) -> int:
+        off = self.pad(8)
+        self.buf.extend(struct.pack(f'<{n}d', *(values if values is not None else [0.0] * n)))
+        return off
+
+    def u32(self, value: int) -> None:
+        self.pad(4)
+        self.buf.extend(struct.pack('<I', value))
+
+    def u8(self, value: int = 0) -> int:
+        off = len(self.buf)
+        self.buf.append(value)
+        return off
+
+
+class Encoder:
+    """A message template: ``encode(t_ns, *groups)`` fills the stamp and the value groups.
+
+    Each group is a fixed run of float64 at a known offset; ``encode`` packs them into a
+    copy of the template and returns ``bytes`` ready for ``Publisher.publish``.
+    """
+
+    def __init__(self, layout: _Layout, stamp_off: int, groups: Sequence[tuple[int, int]],
+                 *, extra: dict[str, int] | None = None) -> None:
+        self._buf = layout.buf
+        self._stamp_off = stamp_off
+        self._groups = [(off, struct.Struct(f'<{n}d')) for off, n in groups]
+        self.extra = extra or {}
+
+    @property
+    def size(self) -> int:
+        """Serialized size (bytes, with the encapsulation header)."""
+        return len(self._buf)
+
+    def set_byte(self, name: str, value: int) -> None:
+        """Set a one-byte field (uint8/bool) of the template, by the name it was built with."""
+        self._buf[self.extra[name]] = value & 0xFF
+
+    def encode(self, t_ns: int, *groups: Sequence[float]) -> bytes:
+        buf = self._buf
+        sec, nsec = divmod(t_ns, _NSEC)
+        _stamp.pack_into(buf, self._stamp_off, sec, nsec)
+        for (off, st), values in zip(self._groups, groups):
+            st.pack_into(buf, off, *values)
+        return bytes(buf)
+
+
+def odometry_encoder(frame_id: str = 'world', child_frame_id: str = 'base_link') -> Encoder:
+    """``nav_msgs/Odometry``: groups (position xyz + orientation xyzw) (7,), twist (lin xyz, ang xyz) (6,).
+    Covariances are zero (unknown, REP-105 convention of the plant's ground truth)."""
+    lay = _Layout()
+    st = lay.header(frame_id)
+    lay.string(child_frame_id)
+    pose = lay.doubles(7, [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0])
+    lay.doubles(36)
+    twist = lay.doubles(6)
+    lay.doubles(36)
+    return Encoder(lay, st, [(pose, 7), (twist, 6)])
+
+
+def imu_encoder(frame_id: str = 'base_link') -> Encoder:
+    """``sensor_msgs/Imu``: groups orientation xyzw (4,), angular velocity (3,), linear
+    acceleration (3,). Covariances zero ("known exactly" is not claimed: 0 = unknown, REP-145)."""
+    lay = _Layout()
+    st = lay.header(frame_id)
+    ori = lay.doubles(4, [0.0, 0.0, 0.0, 1.0])
+    lay.doubles(9)
+    ang = lay.doubles(3)
+    lay.doubles(9)
+    lin = lay.doubles(3)
+    lay.doubles(9)
+    return Encoder(lay, st, [(ori, 4), (ang, 3), (lin, 3)])
+
+
+def joint_state_encoder(names: Sequence[str], frame_id: str = 'base_link', *, effort: bool = True) -> Encoder:
+    """``sensor_msgs/JointState`` with fixed ``names``: groups position (n,), velocity (n,);
+    effort is n zeros (or empty with ``effort=False``)."""
+    n = len(names)
+    lay = _Layout()
+    st = lay.header(frame_id)
+    lay.u32(n)
+    for name in names:
+        lay.string(name)
+    lay.u32(n)
+    pos = lay.doubles(n)  # Fast CDR aligns a float64 sequence to 8 even when it is empty
+    lay.u32(n)
+    vel = lay.doubles(n)
+    lay.u32(n if effort else 0)
+    lay.doubles(n if effort else 0)
+    return Encoder(lay, st, [(pos, n), (vel, n)])
+
+
+def wrench_encoder(frame_id: str = 'base_link') -> Encoder:
+    """``geometry_msgs/WrenchStamped``: group force xyz + torque xyz (6,)."""
+    lay = _Layout()
+    st = lay.header(frame_id)
+    off = lay.doubles(6)
+    return Encoder(lay, st, [(off, 6)])
+
+
+def clock_encoder() -> Encoder:
+    """``rosgraph_msgs/Clock``: no groups, only the stamp."""
+    lay = _Layout()
+    st = lay.time()
+    return Encoder(lay, st, [])
+
+
+def fin_rate_encoder(frame_id: str = 'base_link') -> Encoder:
+    """``auv_stab_msgs/FinRateCommand``: group rate (4,)."""
+    lay = _Layout()
+    st = lay.header(frame_id)
+    off = lay.doubles(4)
+    return Encoder(lay, st, [(off, 4)])
+
+
+def elevation_encoder(frame_id: str = 'world') -> Encoder:
+    """``auv_stab_msgs/WaveElevation``: group elevation (1,)."""
+    lay = _Layout()
+    st = lay.header(frame_id)
+    off = lay.doubles(1)
+    return Encoder(lay, st, [(off, 1)])
+
+
+def controller_state_encoder(frame_id: str = 'base_link') -> Encoder:
+    """``auv_stab_msgs/ControllerState``: group [s1, s2, eps1, eps2, M_roll, M_pitch] (6,);
+    the bytes ``mode``, ``disturbance``, ``saturated``, ``input_fault``, ``fault`` are set
+    with :meth:`Encoder.set_byte`."""
+    lay = _Layout()
+    st = lay.header(frame_id)
+    extra = {'mode': lay.u8(), 'disturbance': lay.u8()}
+    off = lay.doubles(6)
+    extra.update(saturated=lay.u8(), input_fault=lay.u8(), fault=lay.u8())
+    return Encoder(lay, st, [(off, 6)], extra=extra)
+
+
+# ---------------------------------------------------------------------------- decoders
+def _skip_header(data: bytes) -> int:
+    """Offset just after ``std_msgs/Header`` (stamp + frame_id)."""
+    n = _u32(data, 12)[0]
+    return 16 + n
+
+
+def _skip_string(data: bytes, off: int) -> int:
+    off = _align(off, 4)
+    return off + 4 + _u32(data, off)[0]
+
+
+def _f64_seq(data: bytes, off: int) -> tuple[tuple[float, ...], int]:
+    off = _align(off, 4)
+    n = _u32(data, off)[0]
+    off = _align(off + 4, 8)  # aligned even when empty, as Fast CDR writes it
+    return struct.unpack_from(f'<{n}d', data, off), off + 8 * n
+
+
+def _checked(name: str, fn):
+    def wrapper(data: bytes):
+        try:
+            return fn(data)
+        except (struct.error, IndexError, TypeError) as err:
+            raise CdrError(f'{name}: {len(data)} bytes are not a serialized {name} ({err})') from None
+    wrapper.__name__ = fn.__name__
+    wrapper.__doc__ = fn.__doc__
+    return wrapper
+
+
+def _odometry(data: bytes):
+    """(t_ns, pose (7,) [x y z qx qy qz qw], twist (6,) [vx vy vz wx wy wz]) of an Odometry."""
+    off = _align(_skip_string(data, _skip_header(data)), 8)
+    pose = _d7.unpack_from(data, off)
+    twist = _d6.unpack_from(data, off + 56 + 288)
+    return stamp_ns(data), pose, twist
+
+
+def _imu(data: bytes):
+    """(t_ns, orientation (4,) xyzw, angular velocity (3,), linear acceleration (3,)) of an Imu."""
+    off = _align(_skip_header(data), 8)
+    return (stamp_ns(data), _d4.unpack_from(data, off), _d3.unpack_from(data, off + 104),
+            _d3.unpack_from(data, off + 200))
+
+
+def _joint_state(data: bytes):
+    """(t_ns, names, position, velocity) of a JointState (tuples; effort is not read)."""
+    off = _align(_skip_header(data), 4)
+    count = _u32(data, off)[0]
+    off += 4
+    names = []
+    for _ in range(count):
+        off = _align(off, 4)
+        n = _u32(data, off)[0]
+        names.append(bytes(data[off + 4:off + 3 + n]).decode())
+        off += 4 + n
+    pos, off = _f64_seq(data, off)
+    vel, off = _f64_seq(data, off)
+    return stamp_ns(data), tuple(names), pos, vel
+
+
+def _wrench(data: bytes):
+    """(t_ns, (fx fy fz tx ty tz)) of a WrenchStamped."""
+    return stamp_ns(data), _d6.unpack_from(data, _align(_skip_header(data), 8))
+
+
+def _fin_rate(data: bytes):
+    """(t_ns, rate (4,)) of a FinRateCommand."""
+    return stamp_ns(data), _d4.unpack_from(data, _align(_skip_header(data), 8))
+
+
+def _clock(data: bytes):
+    """t_ns of a Clock."""
+    return stamp_ns(data)
+
+
+decode_odometry = _checked('nav_msgs/Odometry', _odometry)
+decode_imu = _checked('sensor_msgs/Imu', _imu)
+decode_joint_state = _checked('sensor_msgs/JointState', _joint_state)
+decode_wrench = _checked('geometry_msgs/WrenchStamped', _wrench)
+decode_fin_rate = _checked('auv_stab_msgs/FinRateCommand', _fin_rate)
+decode_clock = _checked('rosgraph_msgs/Clock', _clock)

@@ -1,0 +1,149 @@
+"""auv_plant.cdr against rclpy's own serialization: every encoder read back by rclpy equal
+to the typed message (and of the same size), every decoder bit for bit, on random values (a second implementation of the same layout)."""
+from __future__ import annotations
+
+import random
+
+import pytest
+
+rclpy_ser = pytest.importorskip('rclpy.serialization')
+from auv_plant import cdr  # noqa: E402
+from auv_stab_msgs.msg import ControllerState, FinRateCommand, WaveElevation  # noqa: E402
+from geometry_msgs.msg import WrenchStamped  # noqa: E402
+from nav_msgs.msg import Odometry  # noqa: E402
+from rosgraph_msgs.msg import Clock  # noqa: E402
+from sensor_msgs.msg import Imu, JointState  # noqa: E402
+
+ser, deser = rclpy_ser.serialize_message, rclpy_ser.deserialize_message
+RNG = random.Random(7)
+STAMPS = [0, 1, 999_999_999, 1_000_000_000, 123_456_789_012, 2 ** 31 * 1_000_000_000 - 1]
+
+
+def _r(n):
+    return [RNG.uniform(-1e3, 1e3) for _ in range(n)]
+
+
+def _same(data, msg):
+    """Our bytes are the message: same size, and rclpy reads them back equal to ``msg``.
+    (Padding bytes are not compared: rclpy leaves them uninitialised.)"""
+    assert isinstance(data, bytes)
+    assert len(data) == len(ser(msg))
+    assert deser(data, type(msg)) == msg
+
+
+def _stamp(msg_stamp, t_ns):
+    msg_stamp.sec, msg_stamp.nanosec = divmod(t_ns, 1_000_000_000)
+
+
+@pytest.mark.parametrize('t_ns', STAMPS)
+def test_odometry_encoder_and_decoder(t_ns):
+    enc = cdr.odometry_encoder('world', 'base_link')
+    pose, twist = _r(7), _r(6)
+    m = Odometry()
+    _stamp(m.header.stamp, t_ns)
+    m.header.frame_id, m.child_frame_id = 'world', 'base_link'
+    p, o = m.pose.pose.position, m.pose.pose.orientation
+    p.x, p.y, p.z, o.x, o.y, o.z, o.w = pose
+    lin, ang = m.twist.twist.linear, m.twist.twist.angular
+    lin.x, lin.y, lin.z, ang.x, ang.y, ang.z = twist
+    data = enc.encode(t_ns, pose, twist)
+    _same(data, m)
+    # decode a message that also has non-zero covariances and other frame names
+    m.header.frame_id, m.child_frame_id = 'odom_ned_x', 'b'
+    m.pose.covariance = _r(36)
+    m.twist.covariance = _r(36)
+    t, pose2, twist2 = cdr.decode_odometry(ser(m))
+    assert (t, list(pose2), list(twist2)) == (t_ns, pose, twist)
+
+
+@pytest.mark.parametrize('t_ns', STAMPS)
+def test_imu_encoder_and_decoder(t_ns):
+    enc = cdr.imu_encoder('base_link')
+    q, w, a = _r(4), _r(3), _r(3)
+    m = Imu()
+    _stamp(m.header.stamp, t_ns)
+    m.header.frame_id = 'base_link'
+    m.orientation.x, m.orientation.y, m.orientation.z, m.orientation.w = q
+    m.angular_velocity.x, m.angular_velocity.y, m.angular_velocity.z = w
+    m.linear_acceleration.x, m.linear_acceleration.y, m.linear_acceleration.z = a
+    _same(enc.encode(t_ns, q, w, a), m)
+    m.header.frame_id = 'imu_link_long_name'
+    m.orientation_covariance = _r(9)
+    m.angular_velocity_covariance = _r(9)
+    t, q2, w2, a2 = cdr.decode_imu(ser(m))
+    assert (t, list(q2), list(w2), list(a2)) == (t_ns, q, w, a)
+
+
+@pytest.mark.parametrize('names', [('fin1', 'fin2', 'fin3', 'fin4'), ('a', 'bb', 'ccc'), ()])
+def test_joint_state_encoder_and_decoder(names):
+    n = len(names)
+    enc = cdr.joint_state_encoder(names, 'base_link')
+    pos, vel = _r(n), _r(n)
+    m = JointState()
+    _stamp(m.header.stamp, 5_000_000)
+    m.header.frame_id = 'base_link'
+    m.name, m.position, m.velocity, m.effort = list(names), pos, vel, [0.0] * n
+    _same(enc.encode(5_000_000, pos, vel), m)
+    m.effort = []  # a driver that sends no effort
+    t, names2, pos2, vel2 = cdr.decode_joint_state(ser(m))
+    assert (t, names2, list(pos2), list(vel2)) == (5_000_000, names, pos, vel)
+    m.velocity = []  # a driver that sends positions only
+    assert cdr.decode_joint_state(ser(m))[3] == ()
+
+
+def test_wrench_fin_rate_elevation_clock_state():
+    t_ns = 42_001_000_000
+    w = _r(6)
+    m = WrenchStamped()
+    _stamp(m.header.stamp, t_ns)
+    m.header.frame_id = 'base_link'
+    f, tq = m.wrench.force, m.wrench.torque
+    f.x, f.y, f.z, tq.x, tq.y, tq.z = w
+    _same(cdr.wrench_encoder().encode(t_ns, w), m)
+    assert cdr.decode_wrench(ser(m)) == (t_ns, tuple(w))
+
+    rate = _r(4)
+    c = FinRateCommand()
+    _stamp(c.header.stamp, t_ns)
+    c.header.frame_id = 'base_link'
+    c.rate = rate
+    _same(cdr.fin_rate_encoder().encode(t_ns, rate), c)
+    assert cdr.decode_fin_rate(ser(c)) == (t_ns, tuple(rate))
+
+    e = WaveElevation()
+    _stamp(e.header.stamp, t_ns)
+    e.header.frame_id = 'world'
+    e.elevation = 0.25
+    _same(cdr.elevation_encoder().encode(t_ns, [0.25]), e)
+
+    k = Clock()
+    _stamp(k.clock, t_ns)
+    _same(cdr.clock_encoder().encode(t_ns), k)
+    assert cdr.decode_clock(ser(k)) == t_ns == cdr.stamp_ns(ser(m))
+
+    s = ControllerState()
+    _stamp(s.header.stamp, t_ns)
+    s.header.frame_id = 'base_link'
+    vals = _r(6)
+    s.mode, s.disturbance, s.fault = 2, 1, 5
+    (s.sliding_surface_roll, s.sliding_surface_pitch, s.reaching_gain_roll, s.reaching_gain_pitch,
+     s.righting_moment_roll, s.righting_moment_pitch) = vals
+    s.saturated, s.input_fault = True, False
+    enc = cdr.controller_state_encoder()
+    for name, value in (('mode', 2), ('disturbance', 1), ('fault', 5), ('saturated', 1), ('input_fault', 0)):
+        enc.set_byte(name, value)
+    _same(enc.encode(t_ns, vals), s)
+
+
+def test_encoder_reuse_does_not_leak_between_messages():
+    enc = cdr.wrench_encoder()
+    a = enc.encode(1, [1.0] * 6)
+    b = enc.encode(2, [2.0] * 6)
+    assert cdr.decode_wrench(a) == (1, (1.0,) * 6) and cdr.decode_wrench(b) == (2, (2.0,) * 6)
+
+
+@pytest.mark.parametrize('decoder', [cdr.decode_odometry, cdr.decode_imu, cdr.decode_joint_state,
+                                     cdr.decode_wrench, cdr.decode_fin_rate])
+def test_truncated_bytes_give_one_line_error(decoder):
+    with pytest.raises(cdr.CdrError, match='are not a serialized'):
+        decoder(b'\x00\x01\x00\x00' + b'\x00' * 10)

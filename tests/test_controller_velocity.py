@@ -1,0 +1,133 @@
+"""The controller node's body-velocity input (``model_terms`` paper / full, the default).
+
+- Sample trigger: a real controller node fed IMU, fin state and odometry samples with a
+  varying sway, heave and yaw rate answers with exactly the commands of the core called
+  in-process with v, w and their backward differences (bit-identical), and not with the
+  commands of the IMU-only (measured) inversion.
+- Timer trigger on wall time: without ``/auv/odom`` the node reports FAULT_STALE_VELOCITY
+  and commands the safe state; once odometry arrives it controls again.
+
+Real node processes on the test's own ROS domain (``ros_env``); every wait has a deadline.
+"""
+from __future__ import annotations
+
+import math
+import signal
+import time
+
+from auv_controller.controller import IntegratedController
+from auv_controller.params import ControllerParams, ControlMode, Disturbance, ModelTerms
+from auv_plant.fins import FinParams
+from auv_plant.frames import euler_ned_to_quaternion_enu, quaternion_enu_to_euler_ned
+from auv_plant.params import VehicleParams
+from auv_stab_msgs.msg import ControllerState
+from rostest_utils import wait_for
+
+from nodes.procs import finish, start_node
+from nodes.sample_peer import ImuInjector
+
+TC_NS = 1_000_000
+
+
+def _inputs(k: int):
+    """Attitude, rates, fins and body velocity of sample k (FRD; smooth, non-trivial)."""
+    t = k * 1e-3
+    phi, theta = 0.05 * math.cos(3.0 * t), -0.03 * math.sin(2.0 * t)
+    pqr = (0.02 * math.sin(5.0 * t), 0.01 * math.cos(4.0 * t), 0.005)
+    alpha = [0.1 * math.sin(t + i) for i in range(4)]
+    omega = [0.2 * math.cos(t + i) for i in range(4)]
+    vel = (0.05 * math.sin(40.0 * t), -0.04 * math.cos(30.0 * t), 0.01 * math.sin(20.0 * t))  # v, w, r
+    return phi, theta, pqr, alpha, omega, vel
+
+
+def _expected(n: int, terms: ModelTerms) -> list[list[float]]:
+    params = ControllerParams(mode=ControlMode.INTEGRATED, disturbance=Disturbance.NONE, model_terms=terms,
+                              T=1e-3).validate()
+    core = IntegratedController(params, VehicleParams(U0=1.832), FinParams())
+    out, prev = [], None
+    for k in range(n):
+        phi, theta, (p, q, r_imu), alpha, omega, (v, w, r) = _inputs(k)
+        quat = tuple(float(x) for x in euler_ned_to_quaternion_enu(phi, theta, 0.0))
+        phi_r, theta_r, _ = quaternion_enu_to_euler_ned(quat)  # what the node reads back
+        extra = {}
+        if terms is not ModelTerms.MEASURED:
+            rates = (0.0, 0.0, 0.0) if prev is None else tuple((a - b) / 1e-3 for a, b in zip((v, w, r), prev))
+            extra = {'v': v, 'w': w, 'vdot': rates[0], 'wdot': rates[1], 'rdot': rates[2]}
+            prev = (v, w, r)
+        res = core.step(k * 1e-3, phi_r, theta_r, p, q, r_imu, alpha, omega, None, **extra)
+        out.append([float(x) for x in res.omega_cmd])
+    return out
+
+
+def test_full_terms_use_odometry_velocity_and_its_backward_difference(ros_env):
+    n = 60
+    ctrl = start_node('auv_controller', 'controller_node',
+                      ['-p', 'disturbance:=none', '-p', 'trigger:=sample', '-p', 'model_terms:=full'], ros_env)
+    peer = ImuInjector()
+    try:
+        wait_for(lambda: (peer.matched() and peer.pub_odom.get_subscription_count() >= 1) or ctrl.poll() is not None,
+                 30.0, spin=peer.spin, what='controller matched')
+        assert ctrl.poll() is None, 'controller exited at start-up'
+        for k in range(n):
+            phi, theta, pqr, alpha, omega, (v, w, r) = _inputs(k)
+            t = k * TC_NS
+            # odometry last: the step waits for all three
+            peer.publish_imu(t, phi=phi, theta=theta, pqr=pqr)
+            peer.publish_fins(t, alpha, omega)
+            peer.publish_odom(t, v=v, w=w, r=r)
+            wait_for(lambda: t in peer.cmds and t in peer.states, 10.0, spin=peer.spin, what=f'command {k}')
+    finally:
+        if ctrl.poll() is None:
+            ctrl.send_signal(signal.SIGINT)
+        res = finish(ctrl, 15.0)
+        peer.close()
+    got = [peer.cmds[k * TC_NS] for k in range(n)]
+    assert got == _expected(n, ModelTerms.FULL)  # bit-identical to the core with the same inputs
+    measured = _expected(n, ModelTerms.MEASURED)
+    assert max(abs(a - b) for g, m in zip(got, measured) for a, b in zip(g, m)) > 1e-6, \
+        'the velocity terms made no difference: the odometry was not used'
+    assert all(peer.states[k * TC_NS] == (False, ControllerState.FAULT_NONE) for k in range(n))
+    assert 'Traceback' not in res.stderr, res.stderr
+
+
+def test_timer_mode_without_odometry_is_a_stale_velocity_fault(ros_env):
+    timeout = 0.25
+    ctrl = start_node('auv_controller', 'controller_node',
+                      ['-p', 'disturbance:=none', '-p', 'trigger:=timer', '-p', 'use_sim_time:=false',
+                       '-p', 'control_rate_hz:=100.0', '-p', f'input_timeout_s:={timeout}',
+                       '-p', 'model_terms:=full'], ros_env)
+    peer = ImuInjector()
+    phases = [('no odometry', False), ('odometry', True)]
+    starts: list[int] = []
+    try:
+        wait_for(lambda: peer.matched() or ctrl.poll() is not None, 30.0, spin=peer.spin, what='controller matched')
+        assert ctrl.poll() is None, 'controller exited at start-up'
+        for _name, odom_on in phases:
+            starts.append(peer.now_ns())
+            end = time.monotonic() + 1.5
+            next_pub = 0.0
+            while time.monotonic() < end:
+                if time.monotonic() >= next_pub:
+                    next_pub = time.monotonic() + 0.01
+                    now = peer.now_ns()
+                    peer.publish_imu(now, phi=0.05)
+                    peer.publish_fins(now, [0.2, 0.2, -0.2, -0.2], [0.0] * 4)
+                    if odom_on:
+                        peer.publish_odom(now, v=0.01, w=-0.02)
+                peer.spin(max(0.0, min(0.01, next_pub - time.monotonic())))
+        starts.append(peer.now_ns())
+    finally:
+        if ctrl.poll() is None:
+            ctrl.send_signal(signal.SIGINT)
+        res = finish(ctrl, 15.0)
+        peer.close()
+    slack = int(0.3e9) + int(timeout * 1e9)
+    stale = [s for t, s in peer.states.items() if starts[0] + slack <= t < starts[1]]
+    assert stale and all(s == (True, ControllerState.FAULT_STALE_VELOCITY) for s in stale), stale[:5]
+    cmds = [c for t, c in peer.cmds.items() if starts[0] + slack <= t < starts[1]]
+    assert cmds and all(c[0] < 0 and c[2] > 0 and abs(c[0]) <= math.radians(60.0) + 1e-12 for c in cmds), \
+        'not commanding the safe state'
+    good = [s for t, s in peer.states.items() if starts[1] + slack <= t < starts[2]]
+    assert good and all(s == (False, ControllerState.FAULT_NONE) for s in good), good[:5]
+    assert 'no /auv/odom body velocity within input_timeout_s' in res.stderr, res.stderr
+    assert 'Traceback' not in res.stderr, res.stderr
