@@ -302,8 +302,13 @@ def dir_bytes(path: pathlib.Path) -> int:
 def graph_run(rate_hz: float, duration_s: float, work: pathlib.Path, name: str,
               profile_dir: pathlib.Path | None = None) -> dict:
     from auv_sil.runner import GraphOptions, run_graph
-    from auv_sil.scenario import Scenario
-    s = Scenario(duration_s=duration_s, transient_s=min(50.0, 0.5 * duration_s), control_rate_hz=rate_hz)
+    from auv_sil.scenario import ModelTerms, Scenario
+    # Below 200 Hz the FULL inversion's backward-difference v_dot term is unstable
+    # (docs/controller_findings.md); PAPER has the same message pattern (the controller also
+    # reads /auv/odom), so the transport measured is the same.
+    terms = ModelTerms.FULL if rate_hz >= 200.0 else ModelTerms.PAPER
+    s = Scenario(duration_s=duration_s, transient_s=min(50.0, 0.5 * duration_s), control_rate_hz=rate_hz,
+                 model_terms=terms)
     bag = work / name
     marks: list[tuple[float, float, dict]] = []
     old = os.environ.get('AUV_SIL_PROFILE')
@@ -323,7 +328,7 @@ def graph_run(rate_hz: float, duration_s: float, work: pathlib.Path, name: str,
             os.environ.pop('AUV_SIL_PROFILE', None)
         else:
             os.environ['AUV_SIL_PROFILE'] = old
-    res: dict = {'rate_hz': rate_hz, 'duration_s': duration_s, 'status': run.status, 'reason': run.reason,
+    res: dict = {'rate_hz': rate_hz, 'model_terms': terms.name.lower(), 'duration_s': duration_s, 'status': run.status, 'reason': run.reason,
                  'rtf': run.rtf, 'wall_s': round(run.wall_s, 3), 'sim_s': run.sim_s,
                  'lockstep_wall_s': round(run.sim_s / run.rtf, 3) if run.rtf else None,
                  'load_start': load0, 'load_end': loadavg(),

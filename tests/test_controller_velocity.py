@@ -131,3 +131,26 @@ def test_timer_mode_without_odometry_is_a_stale_velocity_fault(ros_env):
     assert good and all(s == (False, ControllerState.FAULT_NONE) for s in good), good[:5]
     assert 'no /auv/odom body velocity within input_timeout_s' in res.stderr, res.stderr
     assert 'Traceback' not in res.stderr, res.stderr
+
+
+def test_full_terms_are_refused_below_200_hz_with_one_line():
+    """FULL diverges at 100 Hz (the roll goes to NaN in-process), so it is refused there."""
+    import pytest
+    from auv_controller.params import ControllerParamError
+    from auv_sil.scenario import Scenario, ScenarioError
+
+    ControllerParams(model_terms=ModelTerms.FULL, T=1.0 / 200.0).validate()
+    ControllerParams(model_terms=ModelTerms.PAPER, T=0.01).validate()
+    with pytest.raises(ControllerParamError, match=r'model_terms = full with T = 0.01 s .*allowed: T <= 0.005 s'):
+        ControllerParams(model_terms=ModelTerms.FULL, T=0.01).validate()
+    with pytest.raises(ScenarioError) as err:
+        Scenario.from_mapping({'control_rate_hz': 100.0})
+    assert '\n' not in str(err.value) and 'model_terms paper / measured' in str(err.value)
+
+
+def test_controller_node_refuses_full_terms_at_100_hz(ros_env):
+    res = finish(start_node('auv_controller', 'controller_node',
+                            ['-p', 'control_rate_hz:=100.0', '-p', 'model_terms:=full'], ros_env), 30.0)
+    assert res.returncode == 2, (res.returncode, res.stderr)
+    errors = [ln for ln in res.stderr.splitlines() if ln.startswith('ERROR:')]
+    assert len(errors) == 1 and 'model_terms = full' in errors[0] and 'allowed' in errors[0], res.stderr

@@ -79,6 +79,12 @@ class Disturbance(enum.Enum):
         return _parse_enum(cls, "disturbance", value)
 
 
+#: Longest control period FULL is allowed at (s). Measured on the paper's scenario (5 m, beam
+#: sea, 30 s, in-process): roll variance 1.4e-4 deg^2 at 500 Hz, 2.2e-4 at 200 Hz, 2.1e-3 at
+#: 125 Hz, and the roll diverges (NaN) at 100 Hz.
+FULL_TERMS_MAX_T = 1.0 / 200.0
+
+
 class ModelTerms(enum.Enum):
     """Which terms of the roll and pitch equations the inversion [40], [47] keeps.
 
@@ -211,6 +217,13 @@ class ControllerParams:
                     f"{name} = {value!r} is not a {cls.__name__} (use {cls.__name__}.parse() "
                     f"for names); allowed: {allowed}"
                 )
+        if self.model_terms is ModelTerms.FULL and self.T > FULL_TERMS_MAX_T * (1.0 + 1e-12):
+            raise ControllerParamError(
+                f"model_terms = full with T = {self.T:g} s ({1.0 / self.T:g} Hz) is not allowed: its "
+                f"backward-difference v_dot term destabilises the loop at 100 Hz "
+                f"(docs/controller_findings.md); allowed: T <= {FULL_TERMS_MAX_T:g} s "
+                f"(>= {1.0 / FULL_TERMS_MAX_T:g} Hz), or model_terms paper / measured"
+            )
         return self
 
     @classmethod
