@@ -438,7 +438,8 @@ def bench_engine(repeats: int, duration_s: float) -> dict:
         r = engine.run(s)
         cpu.append(1e6 * (time.process_time() - c0) / r.steps)
         wall.append(r.us_per_step)
-    # the same loop, each core timed on its own (perf_counter around each call)
+    # the engine's loop (auv_sil.engine.run), each core timed on its own (perf_counter around
+    # each call); keep it in step with engine.run
     cores = build_cores(s)
     plant, waves, controller, motion = cores.plant, cores.waves, cores.controller, cores.motion
     n, tc = min(s.n_steps, 5000), s.control_period
@@ -446,6 +447,8 @@ def bench_engine(repeats: int, duration_s: float) -> dict:
                          'plant_step'), 0.0)
     pc = time.perf_counter
     wave_prev = [0.0] * 6
+    from auv_sil.scenario import ModelTerms
+    coupled = controller.params.model_terms is not ModelTerms.MEASURED
     loop_c0, loop_w0 = time.process_time(), pc()
     for k in range(n):
         t = k * tc
@@ -459,7 +462,11 @@ def bench_engine(repeats: int, duration_s: float) -> dict:
         t3 = pc()
         phi, theta, _ = imu_attitude(eta[3], eta[4], eta[5])
         t4 = pc()
-        out = controller.step(t, phi, theta, nu[3], nu[4], nu[5], alpha, omega, wave_prev)
+        if coupled:  # as auv_sil.engine.run does
+            out = controller.step(t, phi, theta, nu[3], nu[4], nu[5], alpha, omega, wave_prev,
+                                  v=nu[1], w=nu[2], vdot=nd[1], wdot=nd[2], rdot=nd[5])
+        else:
+            out = controller.step(t, phi, theta, nu[3], nu[4], nu[5], alpha, omega, wave_prev)
         t5 = pc()
         plant.step(out.omega_cmd, wave, tc)
         t6 = pc()

@@ -4,7 +4,7 @@ One module-scoped run of the 18-run grid (2 depths x 3 encounter angles x 3 mode
 paper's feedforward mode, with the Scenario defaults (``model_terms = full``,
 ``depth_reference = nominal``: the paper's inversion with the v, w terms and its fixed
 depth), feeds the assertions. The documented full-length figures (200 s, statistics from
-50 s) are in docs/model.md section 12.
+50 s) are in docs/model.md section 12.2.
 
 Record length. The grid here is shortened to 30 s with statistics from 10 s (about 25 s
 of both cores instead of 170-200 s for the full length). A run of T seconds is exactly the

@@ -114,3 +114,17 @@ def test_known_roll_and_pitch() -> None:
     # nose up in NED: the FLU x axis points up in ENU
     x_world = quaternion_to_matrix(q_pitch) @ [1.0, 0.0, 0.0]
     assert x_world[2] > 0.0
+
+
+def test_fused_roll_pitch_equals_the_quaternion_round_trip_bit_for_bit():
+    """The engine's fused attitude read-back is the nodes' two-call path, to the last bit."""
+    import random
+
+    from auv_plant.frames import (quaternion_enu_from_euler_ned, quaternion_enu_to_euler_ned,
+                                  roll_pitch_via_rep103)
+    rng = random.Random(3)
+    cases = [(0.0, 0.0, 0.0), (0.1, -0.2, 3.1), (-1.0, 1.2, -3.14159), (0.3, 1.5707963, 0.0)]
+    cases += [(rng.uniform(-3, 3), rng.uniform(-1.5, 1.5), rng.uniform(-7, 7)) for _ in range(20000)]
+    for phi, theta, psi in cases:
+        ref = quaternion_enu_to_euler_ned(quaternion_enu_from_euler_ned(phi, theta, psi))[:2]
+        assert roll_pitch_via_rep103(phi, theta, psi) == ref, (phi, theta, psi)

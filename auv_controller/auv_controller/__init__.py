@@ -17,6 +17,7 @@ from .params import (
     ControllerParams,
     ControlMode,
     Disturbance,
+    ModelTerms,
 )
 
 __all__ = [
@@ -29,5 +30,6 @@ __all__ = [
     "ControllerParams",
     "Disturbance",
     "IntegratedController",
+    "ModelTerms",
     "safe_command",
 ]

@@ -7,7 +7,7 @@ k' = 0.5, eta = 2, with the sample time T = 1 ms of [49].
 
 The choices the paper leaves open (bounds on the adaptive reaching gains, the adaptive
 neuron's initial weights, the cos(alpha) floor of the fin allocation) are fields here, with
-the reasons in ``docs/model_controller.md``.
+the reasons in ``docs/model.md`` section 8.
 
 Units: s, rad, rad/s. The sliding surfaces s1, s2 are in rad/s, so the reaching gains
 eps1, eps2 are in (rad/s^2) / (rad/s)^beta and k1, k2, C_roll, C_pitch in 1/s.

@@ -40,6 +40,7 @@ __all__ = [
     'frd_to_flu_wrench',
     'ned_to_enu',
     'quaternion_enu_from_euler_ned',
+    'roll_pitch_via_rep103',
     'quaternion_enu_to_euler_ned',
     'quaternion_from_euler',
     'quaternion_to_euler_zyx',
@@ -207,5 +208,33 @@ def quaternion_enu_from_euler_ned(phi: float, theta: float, psi: float) -> tuple
 def quaternion_enu_to_euler_ned(q: ArrayLike) -> tuple[float, float, float]:
     """REP-103 quaternion (4,) [x, y, z, w] of FLU in ENU -> NED/FRD ZYX Euler
     (phi, theta, psi) (rad)."""
-    x, y, z, w = (float(c) for c in q)
+    x, y, z, w = map(float, q)
     return euler_enu_to_ned(*euler_from_quaternion(x, y, z, w))
+
+
+def roll_pitch_via_rep103(phi: float, theta: float, psi: float) -> tuple[float, float]:
+    """Roll and pitch (rad, NED/FRD) as a reader of the REP-103 quaternion gets them back.
+
+    The same floating-point operations, in the same order, as
+    ``quaternion_enu_to_euler_ned(quaternion_enu_from_euler_ned(phi, theta, psi))[:2]``
+    (the plant node writes the quaternion, the controller node reads it), fused into one
+    call for the in-process engine; bit-identical (``tests/test_frames.py``).
+    """
+    cos, sin = math.cos, math.sin
+    yaw = ((_HALF_PI - psi) + math.pi) % (2.0 * math.pi) - math.pi  # euler_ned_to_enu
+    pitch = -theta
+    cr, sr = cos(0.5 * phi), sin(0.5 * phi)  # quaternion_from_euler
+    cp, sp = cos(0.5 * pitch), sin(0.5 * pitch)
+    cy, sy = cos(0.5 * yaw), sin(0.5 * yaw)
+    x = sr * cp * cy - cr * sp * sy
+    y = cr * sp * cy + sr * cp * sy
+    z = cr * cp * sy - sr * sp * cy
+    w = cr * cp * cy + sr * sp * sy
+    if w < 0.0:
+        x, y, z, w = -x, -y, -z, -w
+    n = math.sqrt(x * x + y * y + z * z + w * w)  # euler_from_quaternion
+    x, y, z, w = x / n, y / n, z / n, w / n
+    roll = math.atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
+    s = 2.0 * (w * y - z * x)
+    return roll, -math.asin(max(-1.0, min(1.0, s)))  # euler_enu_to_ned
+

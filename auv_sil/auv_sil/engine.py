@@ -29,6 +29,7 @@ from numpy.typing import NDArray
 from auv_controller.controller import IntegratedController
 from auv_controller.params import ModelTerms
 from auv_plant.frames import quaternion_enu_from_euler_ned, quaternion_enu_to_euler_ned
+from auv_plant.frames import roll_pitch_via_rep103 as roll_pitch
 from auv_plant.model import Plant
 from auv_waves.loads import HullWaveLoads
 from auv_waves.motion import BackwardDifference
@@ -118,7 +119,7 @@ def run(s: Scenario, *, record: bool = False) -> RunResult:
         theta_log[k] = eta[4]
         accel = motion.update(nu)
         wave = waves.wrench(t, eta, nu, accel)
-        phi, theta, _ = imu_attitude(eta[3], eta[4], eta[5])
+        phi, theta = roll_pitch(eta[3], eta[4], eta[5])  # = imu_attitude(...)[:2], fused
         if coupled:
             out = controller.step(t, phi, theta, nu[3], nu[4], nu[5], alpha, omega, wave_prev,
                                   v=nu[1], w=nu[2], vdot=accel[1], wdot=accel[2], rdot=accel[5])

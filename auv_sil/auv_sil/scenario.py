@@ -109,10 +109,16 @@ class Scenario:
 
     @property
     def label(self) -> str:
-        """A short, file-name-safe name of the condition, e.g. ``d05_g090_integrated_ff``."""
+        """A short, file-name-safe name of the run, e.g. ``d05_g090_integrated_ff_s1`` (a
+        ``_measured`` / ``_paper`` / ``_actual`` suffix when those options differ from the
+        paper's configuration)."""
         dist = 'ff' if self.disturbance is Disturbance.FEEDFORWARD else 'nff'
+        # the paper's configuration (full terms, nominal depth) has no suffix; others say theirs
+        extra = ''.join(f'_{value.name.lower()}' for value, default in
+                        ((self.model_terms, ModelTerms.FULL), (self.depth_reference, DepthReference.NOMINAL))
+                        if value is not default)
         return (f'd{self.depth_m:02.0f}_g{self.encounter_deg:03.0f}_{self.mode.name.lower()}_{dist}'
-                f'_s{self.seed}')
+                f'_s{self.seed}{extra}')
 
     def replace(self, **changes: Any) -> Scenario:
         """A copy with some fields changed (values parsed and validated)."""

@@ -32,7 +32,7 @@ class BackwardDifference:
 
     def update(self, nu: Sequence[float]) -> list[float]:
         """Acceleration (6,) from this sample and the previous one."""
-        cur = [float(x) for x in nu]
+        cur = list(map(float, nu))
         prev, self._prev = self._prev, cur
         if prev is None:
             return [0.0] * len(cur)

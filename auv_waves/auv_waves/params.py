@@ -2,7 +2,7 @@
 
 Defaults follow the seed paper (sea state h1/3 = 1 m, ITTC two-parameter spectrum [8],
 speed U0 = 1.832 m/s [1], simplified hull R = 0.5 m, L = 5.3 m [9]) and, where the paper is
-silent, the choices written in ``docs/model_waves.md`` (mean period, frequency cut-offs,
+silent, the choices written in ``docs/model.md`` sections 1-3 (mean period, frequency cut-offs,
 force coefficients, moment arms, relative motion).
 
 Units: SI (m, s, rad, kg, N). Angles are degrees only in fields whose name ends in ``_deg``.
@@ -51,7 +51,7 @@ class MomentArms(enum.Enum):
         plan view only), dM_y = x dF_xy (pitch from the heave plan view only, with the FRD
         sign, M = -x dFz) and dM_z = x dF_xz (yaw from the sway side view only, N = x dFy;
         the seed prints z, read as x). On the axisymmetric hull the two roll terms of
-        CROSS_PRODUCT cancel almost exactly, SEED keeps the heave one (docs/model_waves.md).
+        CROSS_PRODUCT cancel almost exactly, SEED keeps the heave one (docs/model.md 3.1).
     """
 
     CROSS_PRODUCT = 0
@@ -140,7 +140,7 @@ class WaveParams:
     n_axial: int = 8  # Gauss points along the cylindrical part (plan and side views) (-)
     n_transverse: int = 6  # Gauss points across the cylinder, and radial points in the caps (-)
     n_azimuth: int = 6  # azimuth points in each half-disc cap; end disc uses 2x (-)
-    # --- force coefficients [11]-[12] (sources in docs/model_waves.md)
+    # --- force coefficients [11]-[12] (sources in docs/model.md 3.1)
     C_D: float = 1.0  # cross-flow drag coefficient, heave and sway, on projected area (-)
     C_M: float = 2.0  # cross-flow inertia coefficient 1 + C_A, circular cylinder C_A = 1 (-)
     C_D_axial: float = 0.138  # axial drag coefficient on the frontal area pi R^2 (-)

@@ -48,8 +48,8 @@ def declare_wave_params(node: Node) -> dict[str, object]:
         'depth_reference': d('depth_reference', 'nominal', 'depth that attenuates the waves: nominal = '
                              'nominal_depth_m (the paper: depth held at h_B), actual = the odometry depth',
                              choices=[m.name.lower() for m in DepthReference]),
-        'nominal_depth': d('nominal_depth_m', 5.0, 'h_B of depth_reference nominal (match the plant depth_m)',
-                           unit='m', low=0.0, high=1.0e4),
+        'nominal_depth': d('nominal_depth_m', 5.0, 'h_B of depth_reference nominal (match the plant depth_m; '
+                           'must exceed hull_radius)', unit='m', low=0.01, high=1.0e4),
         'relative_velocity': d('relative_velocity', True, 'drag on the relative velocity V_W - V [11], [13]'),
         'relative_acceleration': d('relative_acceleration', True,
                                    'inertia on the relative acceleration a_W - a [12], [13]'),
