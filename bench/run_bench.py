@@ -429,7 +429,8 @@ def bench_profile(rates: list[float], durations: dict[float, float], work: pathl
 def bench_engine(repeats: int, duration_s: float) -> dict:
     import numpy as np  # noqa: F401
     from auv_sil import engine
-    from auv_sil.engine import build_cores, imu_attitude
+    from auv_plant.frames import roll_pitch_via_rep103 as roll_pitch
+    from auv_sil.engine import build_cores
     from auv_sil.scenario import Scenario
     s = Scenario(duration_s=duration_s, transient_s=0.0)
     wall, cpu = [], []
@@ -460,7 +461,7 @@ def bench_engine(repeats: int, duration_s: float) -> dict:
         t2 = pc()
         wave = waves.wrench(t, eta, nu, nd)
         t3 = pc()
-        phi, theta, _ = imu_attitude(eta[3], eta[4], eta[5])
+        phi, theta = roll_pitch(eta[3], eta[4], eta[5])
         t4 = pc()
         if coupled:  # as auv_sil.engine.run does
             out = controller.step(t, phi, theta, nu[3], nu[4], nu[5], alpha, omega, wave_prev,
@@ -542,6 +543,13 @@ def bench_waves(repeats: int, calls: int, brute: bool) -> dict:
         states = [('test_state_t2', 2.0, mod.ETA, mod.NU, mod.NU_DOT),
                   ('paper_5m_beam_t37', 37.1, np.array([68.0, 0.0, 5.0, 0.0, 0.0, 0.0]),
                    np.array([1.832, 0.02, -0.01, 0.01, 0.005, 0.0]), np.array([0.0, 0.01, 0.02, 0.03, -0.01, 0.0]))]
+        # The brute force follows the state's own depth, so compare the production path in
+        # the same mode (ACTUAL); the default NOMINAL attenuates at 5 m whatever eta[2] says.
+        import dataclasses
+
+        from auv_waves.params import DepthReference
+        model = HullWaveLoads(dataclasses.replace(p, depth_reference=DepthReference.ACTUAL),
+                              Scenario().control_period)
         errs = {}
         for name, t, e, v, a in states:
             t0 = time.perf_counter()

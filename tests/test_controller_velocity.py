@@ -94,7 +94,7 @@ def test_timer_mode_without_odometry_is_a_stale_velocity_fault(ros_env):
     timeout = 0.25
     ctrl = start_node('auv_controller', 'controller_node',
                       ['-p', 'disturbance:=none', '-p', 'trigger:=timer', '-p', 'use_sim_time:=false',
-                       '-p', 'control_rate_hz:=100.0', '-p', f'input_timeout_s:={timeout}',
+                       '-p', 'control_rate_hz:=200.0', '-p', f'input_timeout_s:={timeout}',
                        '-p', 'model_terms:=full'], ros_env)
     peer = ImuInjector()
     phases = [('no odometry', False), ('odometry', True)]

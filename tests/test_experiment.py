@@ -56,7 +56,8 @@ def test_scenario_defaults_are_the_papers_experiment_and_reach_the_cores():
     p = core_params(other)
     assert p.controller.model_terms is ModelTerms.MEASURED
     assert p.waves.depth_reference is DepthReference.ACTUAL
-    assert other.label == s.label  # the label names the condition; terms and reference are per campaign
+    # the paper's configuration has no suffix; other options name themselves (distinct bag names)
+    assert other.label == s.label + '_measured_actual'
 
 
 def test_integrated_reduces_both_roll_and_pitch_in_all_six_conditions(grid, record_property):

@@ -401,3 +401,32 @@ def test_signal_to_sil_run_leaves_no_child_and_a_finalised_bag(tmp_path, sig, ag
     assert not processes_mentioning(str(out)), 'a process of the run is still alive'
     counts = _bag_counts_match_metadata(out / 'sig')
     assert 1000 <= counts['/clock'] <= 4001, counts
+
+
+def test_sigkill_of_sil_run_stops_every_node_and_the_bag_reads(tmp_path):
+    """A runner killed outright cannot clean up: its nodes get SIGTERM from the kernel
+    (PR_SET_PDEATHSIG), stop on their own, and the recorder closes the bag."""
+    out = tmp_path / 'bags'
+    cli = subprocess.Popen([sys.executable, '-m', 'auv_sil.cli', 'run', '--duration', '30', '--transient', '1',
+                            '--out', str(out), '--name', 'killed'], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
+                           text=True, stdin=subprocess.DEVNULL)
+    lines: list[str] = []
+    reader = threading.Thread(target=lambda: lines.extend(cli.stdout), daemon=True)
+    reader.start()
+    try:
+        wait_for(lambda: any(' sim ' in ln for ln in lines) or cli.poll() is not None, 90.0, what='progress')
+        assert cli.poll() is None, f'sil run ended early: {lines}'
+        kids = children_of(cli.pid)
+        assert len(kids) == 4, kids
+        cli.kill()
+        cli.wait(timeout=10)
+        wait_for(lambda: not [pid for pid in kids if alive(pid)], 30.0, what='every node to exit')
+    finally:
+        if cli.poll() is None:
+            cli.kill()
+            cli.wait(timeout=10)
+        for pid in children_of(cli.pid) if cli.poll() is None else []:
+            os.kill(pid, signal.SIGKILL)
+    assert not processes_mentioning(str(out)), 'a process of the run is still alive'
+    counts = _bag_counts_match_metadata(out / 'killed')
+    assert counts['/clock'] >= 1000, counts  # at least the first simulated second is in the bag

@@ -241,6 +241,30 @@ def graph_env(domain: int, network: bool) -> dict[str, str]:
 
 
 # ---------------------------------------------------------------------- supervision
+def _parent_death_signal():
+    """A ``preexec_fn`` that asks Linux to send the child SIGTERM when the runner dies
+    (``prctl(PR_SET_PDEATHSIG)``): a SIGKILLed runner cannot stop its nodes itself, and
+    SIGTERM lets each node finish its step and the recorder close the bag. The C function
+    is looked up here, in the parent, so the child between fork and exec only calls it.
+    None where prctl does not exist (not Linux)."""
+    if not sys.platform.startswith('linux'):
+        return None
+    try:
+        import ctypes
+        prctl = ctypes.CDLL(None, use_errno=True).prctl
+    except (OSError, AttributeError):
+        return None
+    prctl.argtypes = [ctypes.c_int, ctypes.c_ulong, ctypes.c_ulong, ctypes.c_ulong, ctypes.c_ulong]
+    pr_set_pdeathsig, sigterm = 1, int(signal.SIGTERM)
+
+    def preexec() -> None:
+        prctl(pr_set_pdeathsig, sigterm, 0, 0, 0)
+    return preexec
+
+
+_PREEXEC = _parent_death_signal()
+
+
 class _Child:
     """One node process with its output captured to a log file (and stdout lines parsed)."""
 
@@ -248,8 +272,11 @@ class _Child:
                  on_line: Callable[[str, str], None]) -> None:
         self.role = role
         self.log = log_path.open('w')
+        # own session (a Ctrl-C in the terminal reaches the runner only, which stops the
+        # nodes in order); SIGTERM to the node if the runner itself is killed
         self.proc = subprocess.Popen(argv, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                                     stdin=subprocess.DEVNULL, text=True, bufsize=1, start_new_session=True)
+                                     stdin=subprocess.DEVNULL, text=True, bufsize=1, start_new_session=True,
+                                     preexec_fn=_PREEXEC)
         self.last_error = ''
         self.signalled = False
         self._thread = threading.Thread(target=self._pump, args=(on_line,), daemon=True)
