@@ -1,11 +1,13 @@
-"""The controller node's body-velocity input (``model_terms`` paper / full, the default).
+"""The controller node's body-velocity input and its stale-input faults (``model_terms`` paper / full, the default).
 
 - Sample trigger: a real controller node fed IMU, fin state and odometry samples with a
   varying sway, heave and yaw rate answers with exactly the commands of the core called
   in-process with v, w and their backward differences (bit-identical), and not with the
   commands of the IMU-only (measured) inversion.
 - Timer trigger on wall time: without ``/auv/odom`` the node reports FAULT_STALE_VELOCITY
-  and commands the safe state; once odometry arrives it controls again.
+  and commands the safe state; once odometry arrives it controls again. The same for a
+  missing ``/waves/wrench`` in feedforward mode (FAULT_STALE_WAVES).
+- FULL terms are refused below 200 Hz (core and node), with one line.
 
 Real node processes on the test's own ROS domain (``ros_env``); every wait has a deadline.
 """
@@ -154,3 +156,46 @@ def test_controller_node_refuses_full_terms_at_100_hz(ros_env):
     assert res.returncode == 2, (res.returncode, res.stderr)
     errors = [ln for ln in res.stderr.splitlines() if ln.startswith('ERROR:')]
     assert len(errors) == 1 and 'model_terms = full' in errors[0] and 'allowed' in errors[0], res.stderr
+
+
+def test_timer_mode_feedforward_without_wave_wrench_is_a_stale_waves_fault(ros_env):
+    """Feedforward on wall time: no /waves/wrench is FAULT_STALE_WAVES (safe state); once
+    the wrench comes, control resumes."""
+    timeout = 0.25
+    ctrl = start_node('auv_controller', 'controller_node',
+                      ['-p', 'disturbance:=feedforward', '-p', 'trigger:=timer', '-p', 'use_sim_time:=false',
+                       '-p', 'control_rate_hz:=100.0', '-p', f'input_timeout_s:={timeout}',
+                       '-p', 'model_terms:=measured'], ros_env)
+    peer = ImuInjector()
+    starts: list[int] = []
+    try:
+        wait_for(lambda: (peer.matched() and peer.pub_wrench.get_subscription_count() >= 1)
+                 or ctrl.poll() is not None, 30.0, spin=peer.spin, what='controller matched')
+        assert ctrl.poll() is None, 'controller exited at start-up'
+        for wrench_on in (False, True):
+            starts.append(peer.now_ns())
+            end = time.monotonic() + 1.5
+            next_pub = 0.0
+            while time.monotonic() < end:
+                if time.monotonic() >= next_pub:
+                    next_pub = time.monotonic() + 0.01
+                    now = peer.now_ns()
+                    peer.publish_imu(now, phi=0.05)
+                    peer.publish_fins(now, [0.2, 0.2, -0.2, -0.2], [0.0] * 4)
+                    if wrench_on:
+                        peer.publish_wrench(now, [0.0, 10.0, 0.0, 50.0, 20.0, 0.0])
+                peer.spin(max(0.0, min(0.01, next_pub - time.monotonic())))
+        starts.append(peer.now_ns())
+    finally:
+        if ctrl.poll() is None:
+            ctrl.send_signal(signal.SIGINT)
+        res = finish(ctrl, 15.0)
+        peer.close()
+    slack = int(0.3e9) + int(timeout * 1e9)
+    stale = [s for t, s in peer.states.items() if starts[0] + slack <= t < starts[1]]
+    assert stale and all(s == (True, ControllerState.FAULT_STALE_WAVES) for s in stale), stale[:5]
+    cmds = [c for t, c in peer.cmds.items() if starts[0] + slack <= t < starts[1]]
+    assert cmds and all(c[0] < 0 and c[2] > 0 and abs(c[0]) <= math.radians(60.0) + 1e-12 for c in cmds)
+    good = [s for t, s in peer.states.items() if starts[1] + slack <= t < starts[2]]
+    assert good and all(s == (False, ControllerState.FAULT_NONE) for s in good), good[:5]
+    assert 'no wave wrench within input_timeout_s' in res.stderr, res.stderr

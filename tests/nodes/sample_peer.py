@@ -65,6 +65,7 @@ class ImuInjector(_Peer):
         self.pub_imu = node.create_publisher(Imu, TOPICS['imu'], QOS_LOCKSTEP)
         self.pub_fins = node.create_publisher(JointState, TOPICS['fins_state'], QOS_LOCKSTEP)
         self.pub_odom = node.create_publisher(Odometry, TOPICS['odom'], QOS_LOCKSTEP)
+        self.pub_wrench = node.create_publisher(WrenchStamped, TOPICS['wrench'], QOS_LOCKSTEP)
         self.cmds: dict[int, list[float]] = {}
         self.states: dict[int, tuple[bool, int]] = {}
         self.order: list[int] = []
@@ -116,6 +117,16 @@ class ImuInjector(_Peer):
         lin.x, lin.y, lin.z = 1.832, -v, -w  # FRD -> FLU
         ang.z = -r
         self.pub_odom.publish(msg)
+
+    def publish_wrench(self, t_ns: int, wrench: Sequence[float]) -> None:
+        """One wave wrench [X Y Z K M N] (N, N m), FRD."""
+        msg = WrenchStamped()
+        ns_to_stamp(t_ns, msg.header.stamp)
+        msg.header.frame_id = 'base_link'
+        f, m = msg.wrench.force, msg.wrench.torque
+        x, y, z, k, mm, n = (float(v) for v in wrench)
+        f.x, f.y, f.z, m.x, m.y, m.z = x, -y, -z, k, -mm, -n  # FRD -> FLU
+        self.pub_wrench.publish(msg)
 
     def publish_fins(self, t_ns: int, alpha: Sequence[float], omega: Sequence[float], *,
                      fault: str | None = None) -> None:
