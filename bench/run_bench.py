@@ -300,7 +300,7 @@ def dir_bytes(path: pathlib.Path) -> int:
 
 
 def graph_run(rate_hz: float, duration_s: float, work: pathlib.Path, name: str,
-              profile_dir: pathlib.Path | None = None) -> dict:
+              profile_dir: pathlib.Path | None = None, overrides: dict | None = None) -> dict:
     from auv_sil.runner import GraphOptions, run_graph
     from auv_sil.scenario import ModelTerms, Scenario
     # Below 200 Hz the FULL inversion's backward-difference v_dot term is unstable
@@ -309,6 +309,9 @@ def graph_run(rate_hz: float, duration_s: float, work: pathlib.Path, name: str,
     terms = ModelTerms.FULL if rate_hz >= 200.0 else ModelTerms.PAPER
     s = Scenario(duration_s=duration_s, transient_s=min(50.0, 0.5 * duration_s), control_rate_hz=rate_hz,
                  model_terms=terms)
+    if overrides:
+        s = s.replace(**overrides)
+        terms = s.model_terms
     bag = work / name
     marks: list[tuple[float, float, dict]] = []
     old = os.environ.get('AUV_SIL_PROFILE')

@@ -1,22 +1,27 @@
-"""A/B runs of the real node graph with the proposals of docs/performance.md, as prototypes.
+"""A/B runs of the real node graph: the optimisations of docs/performance.md switched off
+one at a time, through the runner's own options.
 
-No node file is changed. A change of code is a wrapper executable, put first on
-AMENT_PREFIX_PATH, that runs the node's own class: ``raw`` (raw_nodes.py: raw takes decoded
-with ``struct`` into light objects, the node's own callbacks) and ``batchrec``
-(batch_recorder.py: the recorder wakes once per 5 ms batch). A change of parameters goes
-through GraphOptions.extra_params: ``noclock`` (``use_sim_time: false`` in the wave node,
-controller and recorder). Configurations combine with ``+``. Every run's roll and pitch
-record is compared with the first base run's (they must be bit-identical).
+Configurations (combine with ``+``):
 
-    tools/with-env.sh python bench/prototypes/graph_ab.py --rounds 3 --duration 12 \
-        base raw noclock raw+noclock raw+noclock+batchrec
+- ``base``: the graph as ``make run`` runs it;
+- ``topicclock``: ``GraphOptions.clock_source = 'topic'`` (every sim-time node reads /clock);
+- ``nobatch``: ``GraphOptions.recorder_batch_ms = 0`` (the recorder wakes per message);
+- ``measured``: scenario ``model_terms = measured`` (the controller does not read /auv/odom).
+
+The serialized-CDR takes and publishes (``auv_plant.cdr``) are not switchable: the typed
+path they replaced is measured by the ``dds`` section of ``make bench`` and by the
+``graph`` skeleton variant. Every run's roll and pitch record is compared with the first
+run of the same model terms (they must be bit-identical: none of these options changes a
+number).
+
+    tools/with-env.sh python bench/prototypes/graph_ab.py --rounds 3 --duration 12 \\
+        base topicclock nobatch topicclock+nobatch measured
 """
 from __future__ import annotations
 
 import argparse
 import functools
 import json
-import os
 import pathlib
 import statistics
 import sys
@@ -29,24 +34,8 @@ import numpy as np  # noqa: E402
 
 import run_bench  # noqa: E402
 
-NOCLOCK = {'waves': {'use_sim_time': False}, 'controller': {'use_sim_time': False},
-           'recorder': {'use_sim_time': False},
-           'plant': {'required_subscribers': ['/auv/odom=2', '/auv/imu=2', '/auv/fins/state=2', '/clock=1']}}
-WRAPPERS = {'raw': [('auv_waves', 'wave_node', 'raw_nodes', 'main("waves")'),
-                    ('auv_controller', 'controller_node', 'raw_nodes', 'main("controller")'),
-                    ('auv_plant', 'plant_node', 'raw_nodes', 'main("plant")')],
-            'batchrec': [('auv_sil', 'recorder_node', 'batch_recorder', 'main()')]}
-
-
-def make_prefix(root: pathlib.Path, kind: str) -> pathlib.Path:
-    prefix = root / f'prefix_{kind}'
-    for pkg, exe, module, call in WRAPPERS[kind]:
-        path = prefix / 'lib' / pkg / exe
-        path.parent.mkdir(parents=True, exist_ok=True)
-        path.write_text(f'#!{sys.executable}\nimport sys\nsys.path.insert(0, {str(HERE)!r})\n'
-                        f'import {module}\nsys.exit({module}.{call})\n')
-        path.chmod(0o755)
-    return prefix
+OPTIONS = {'topicclock': {'clock_source': 'topic'}, 'nobatch': {'recorder_batch_ms': 0.0}}
+SCENARIO = {'measured': {'model_terms': 'measured'}}
 
 
 def main() -> int:
@@ -58,27 +47,32 @@ def main() -> int:
     ap.add_argument('--duration', type=float, default=12.0)
     ap.add_argument('--rate', type=float, default=1000.0)
     args = ap.parse_args()
+    known = {'base', *OPTIONS, *SCENARIO}
+    for cfg in args.configs:
+        bad = set(cfg.split('+')) - known
+        if bad:
+            ap.error(f'unknown configuration {", ".join(sorted(bad))}; allowed: {", ".join(sorted(known))}')
     work = pathlib.Path(tempfile.mkdtemp(prefix='graph-ab-'))
-    prefixes = {k: make_prefix(work, k) for k in WRAPPERS}
-    ament, options = os.environ['AMENT_PREFIX_PATH'], runner.GraphOptions
+    options = runner.GraphOptions
     out: dict[str, list[dict]] = {c: [] for c in args.configs}
-    ref = None
+    refs: dict[str, object] = {}
     try:
         for i in range(args.rounds):
             for cfg in args.configs:
                 parts = set(cfg.split('+')) - {'base'}
-                os.environ['AMENT_PREFIX_PATH'] = ':'.join([str(prefixes[k]) for k in WRAPPERS if k in parts] + [ament])
-                runner.GraphOptions = functools.partial(options, extra_params=NOCLOCK) if 'noclock' in parts else options
+                opts = {k: v for part in parts for k, v in OPTIONS.get(part, {}).items()}
+                overrides = {k: v for part in parts for k, v in SCENARIO.get(part, {}).items()}
+                runner.GraphOptions = functools.partial(options, **opts) if opts else options
                 name = f'{cfg.replace("+", "_")}_{i}'
-                r = run_bench.graph_run(args.rate, args.duration, work, name)
+                r = run_bench.graph_run(args.rate, args.duration, work, name, overrides=overrides)
                 att = read_attitude(work / name)
-                ref = ref or att
+                ref = refs.setdefault(r['model_terms'], att)
                 r['identical_to_first'] = bool(np.array_equal(att.phi, ref.phi) and np.array_equal(att.theta, ref.theta))
                 out[cfg].append(r)
                 print(f'{cfg:28s} {r["status"]} RTF {r["rtf"]:.3f} CPU {r.get("cpu_us_per_step")} identical '
-                      f'{r["identical_to_first"]} load {r["load_start"][0]:.2f}', flush=True)
+                      f"{r['identical_to_first']} load {r['load_start'][0]:.2f} {r['reason']}", flush=True)
     finally:
-        os.environ['AMENT_PREFIX_PATH'], runner.GraphOptions = ament, options
+        runner.GraphOptions = options
     summary = {c: {'rtf': statistics.median(r['rtf'] for r in v),
                    'cpu_us_per_step': {k: statistics.median(r['cpu_us_per_step'][k] for r in v)
                                        for k in v[0].get('cpu_us_per_step', {})}} for c, v in out.items()}
