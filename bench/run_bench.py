@@ -64,6 +64,25 @@ def loadavg() -> list[float]:
     return [float(x) for x in pathlib.Path('/proc/loadavg').read_text().split()[:3]]
 
 
+_SPIN = ('import time\nt0 = time.perf_counter(); c0 = time.process_time()\n'
+         'while time.perf_counter() - t0 < {s}: pass\n'
+         'print((time.process_time() - c0) / (time.perf_counter() - t0))')
+
+
+def cpu_available(seconds: float = 1.0) -> list[float]:
+    """CPU share each of ``nproc`` busy-looping processes gets over ``seconds`` (1.0 = a
+    whole core each). On a shared VM the host may give less than the nominal cores; the
+    graph's RTF follows it, so the bench records it at the start and at the end."""
+    procs = [subprocess.Popen([sys.executable, '-c', _SPIN.format(s=seconds)], stdout=subprocess.PIPE, text=True)
+             for _ in range(os.cpu_count() or 1)]
+    out = []
+    for p in procs:
+        text, _ = p.communicate(timeout=seconds + 30.0)
+        with contextlib.suppress(ValueError):
+            out.append(round(float(text.strip()), 2))
+    return out
+
+
 def machine() -> dict:
     model = ''
     for line in pathlib.Path('/proc/cpuinfo').read_text().splitlines():
@@ -590,6 +609,8 @@ def table(res: dict) -> str:
     m = res['meta']
     lines.append(f"Machine: {m['machine']['nproc']} x {m['machine']['cpu_model']}, {m['machine']['mem_gib']} GiB; "
                  f"load average {m['load_start']} at start, {m.get('load_end')} at end; "
+                 f"CPU share of a busy loop per core {m.get('cpu_available_start')} at start, "
+                 f"{m.get('cpu_available_end')} at end; "
                  f"mode {'quick' if m['quick'] else 'full'}; {m.get('elapsed_s', 0):.0f} s")
     rows: list[tuple[str, str]] = []
     g = res.get('graph', {})
@@ -689,13 +710,14 @@ def main(argv: list[str] | None = None) -> int:
     work.mkdir(parents=True, exist_ok=True)
     t_start = time.monotonic()
     res: dict = {'meta': {'machine': machine(), 'quick': quick, 'repeats': repeats, 'graph_duration_s': duration,
-                          'sections': only, 'load_start': loadavg(),
+                          'sections': only, 'load_start': loadavg(), 'cpu_available_start': cpu_available(),
                           'started': datetime.datetime.now().isoformat(timespec='seconds')}}
     print(f'bench: {res["meta"]["machine"]["nproc"]} x {res["meta"]["machine"]["cpu_model"]}, load '
           f'{res["meta"]["load_start"]}; sections {", ".join(only)}; scratch {work}', flush=True)
 
     def save() -> None:
         res['meta']['load_end'] = loadavg()
+        res['meta']['cpu_available_end'] = cpu_available()
         res['meta']['elapsed_s'] = round(time.monotonic() - t_start, 1)
         pathlib.Path(args.out).write_text(json.dumps(res, indent=1, sort_keys=False) + '\n')
 
