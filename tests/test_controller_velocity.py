@@ -92,19 +92,20 @@ def test_full_terms_use_odometry_velocity_and_its_backward_difference(ros_env):
     assert 'Traceback' not in res.stderr, res.stderr
 
 
-def test_timer_mode_without_odometry_is_a_stale_velocity_fault(ros_env):
+def _missing_then_present(ros_env, extra_args, publish_extra, *, matched, fault, log_text):
+    """Timer trigger on wall time, 100 Hz IMU and fin samples: 1.5 s without one input, then
+    1.5 s with it (``publish_extra(peer, now)``). Asserts the fault and the safe state in the
+    first phase, fault-free control in the second, and the log line."""
     timeout = 0.25
     ctrl = start_node('auv_controller', 'controller_node',
-                      ['-p', 'disturbance:=none', '-p', 'trigger:=timer', '-p', 'use_sim_time:=false',
-                       '-p', 'control_rate_hz:=200.0', '-p', f'input_timeout_s:={timeout}',
-                       '-p', 'model_terms:=full'], ros_env)
+                      ['-p', 'trigger:=timer', '-p', 'use_sim_time:=false', '-p', f'input_timeout_s:={timeout}',
+                       *extra_args], ros_env)
     peer = ImuInjector()
-    phases = [('no odometry', False), ('odometry', True)]
     starts: list[int] = []
     try:
-        wait_for(lambda: peer.matched() or ctrl.poll() is not None, 30.0, spin=peer.spin, what='controller matched')
+        wait_for(lambda: matched(peer) or ctrl.poll() is not None, 30.0, spin=peer.spin, what='controller matched')
         assert ctrl.poll() is None, 'controller exited at start-up'
-        for _name, odom_on in phases:
+        for present in (False, True):
             starts.append(peer.now_ns())
             end = time.monotonic() + 1.5
             next_pub = 0.0
@@ -114,8 +115,8 @@ def test_timer_mode_without_odometry_is_a_stale_velocity_fault(ros_env):
                     now = peer.now_ns()
                     peer.publish_imu(now, phi=0.05)
                     peer.publish_fins(now, [0.2, 0.2, -0.2, -0.2], [0.0] * 4)
-                    if odom_on:
-                        peer.publish_odom(now, v=0.01, w=-0.02)
+                    if present:
+                        publish_extra(peer, now)
                 peer.spin(max(0.0, min(0.01, next_pub - time.monotonic())))
         starts.append(peer.now_ns())
     finally:
@@ -125,14 +126,32 @@ def test_timer_mode_without_odometry_is_a_stale_velocity_fault(ros_env):
         peer.close()
     slack = int(0.3e9) + int(timeout * 1e9)
     stale = [s for t, s in peer.states.items() if starts[0] + slack <= t < starts[1]]
-    assert stale and all(s == (True, ControllerState.FAULT_STALE_VELOCITY) for s in stale), stale[:5]
+    assert stale and all(s == (True, fault) for s in stale), stale[:5]
     cmds = [c for t, c in peer.cmds.items() if starts[0] + slack <= t < starts[1]]
     assert cmds and all(c[0] < 0 and c[2] > 0 and abs(c[0]) <= math.radians(60.0) + 1e-12 for c in cmds), \
         'not commanding the safe state'
     good = [s for t, s in peer.states.items() if starts[1] + slack <= t < starts[2]]
     assert good and all(s == (False, ControllerState.FAULT_NONE) for s in good), good[:5]
-    assert 'no /auv/odom body velocity within input_timeout_s' in res.stderr, res.stderr
+    assert log_text in res.stderr, res.stderr
     assert 'Traceback' not in res.stderr, res.stderr
+
+
+def test_timer_mode_without_odometry_is_a_stale_velocity_fault(ros_env):
+    _missing_then_present(
+        ros_env, ['-p', 'disturbance:=none', '-p', 'control_rate_hz:=200.0', '-p', 'model_terms:=full'],
+        lambda peer, now: peer.publish_odom(now, v=0.01, w=-0.02),
+        matched=lambda peer: peer.matched(), fault=ControllerState.FAULT_STALE_VELOCITY,
+        log_text='no /auv/odom body velocity within input_timeout_s')
+
+
+def test_timer_mode_feedforward_without_wave_wrench_is_a_stale_waves_fault(ros_env):
+    """Feedforward on wall time: no /waves/wrench is FAULT_STALE_WAVES (safe state); once
+    the wrench comes, control resumes."""
+    _missing_then_present(
+        ros_env, ['-p', 'disturbance:=feedforward', '-p', 'control_rate_hz:=100.0', '-p', 'model_terms:=measured'],
+        lambda peer, now: peer.publish_wrench(now, [0.0, 10.0, 0.0, 50.0, 20.0, 0.0]),
+        matched=lambda peer: peer.matched() and peer.pub_wrench.get_subscription_count() >= 1,
+        fault=ControllerState.FAULT_STALE_WAVES, log_text='no wave wrench within input_timeout_s')
 
 
 def test_full_terms_are_refused_below_200_hz_with_one_line():
@@ -156,46 +175,3 @@ def test_controller_node_refuses_full_terms_at_100_hz(ros_env):
     assert res.returncode == 2, (res.returncode, res.stderr)
     errors = [ln for ln in res.stderr.splitlines() if ln.startswith('ERROR:')]
     assert len(errors) == 1 and 'model_terms = full' in errors[0] and 'allowed' in errors[0], res.stderr
-
-
-def test_timer_mode_feedforward_without_wave_wrench_is_a_stale_waves_fault(ros_env):
-    """Feedforward on wall time: no /waves/wrench is FAULT_STALE_WAVES (safe state); once
-    the wrench comes, control resumes."""
-    timeout = 0.25
-    ctrl = start_node('auv_controller', 'controller_node',
-                      ['-p', 'disturbance:=feedforward', '-p', 'trigger:=timer', '-p', 'use_sim_time:=false',
-                       '-p', 'control_rate_hz:=100.0', '-p', f'input_timeout_s:={timeout}',
-                       '-p', 'model_terms:=measured'], ros_env)
-    peer = ImuInjector()
-    starts: list[int] = []
-    try:
-        wait_for(lambda: (peer.matched() and peer.pub_wrench.get_subscription_count() >= 1)
-                 or ctrl.poll() is not None, 30.0, spin=peer.spin, what='controller matched')
-        assert ctrl.poll() is None, 'controller exited at start-up'
-        for wrench_on in (False, True):
-            starts.append(peer.now_ns())
-            end = time.monotonic() + 1.5
-            next_pub = 0.0
-            while time.monotonic() < end:
-                if time.monotonic() >= next_pub:
-                    next_pub = time.monotonic() + 0.01
-                    now = peer.now_ns()
-                    peer.publish_imu(now, phi=0.05)
-                    peer.publish_fins(now, [0.2, 0.2, -0.2, -0.2], [0.0] * 4)
-                    if wrench_on:
-                        peer.publish_wrench(now, [0.0, 10.0, 0.0, 50.0, 20.0, 0.0])
-                peer.spin(max(0.0, min(0.01, next_pub - time.monotonic())))
-        starts.append(peer.now_ns())
-    finally:
-        if ctrl.poll() is None:
-            ctrl.send_signal(signal.SIGINT)
-        res = finish(ctrl, 15.0)
-        peer.close()
-    slack = int(0.3e9) + int(timeout * 1e9)
-    stale = [s for t, s in peer.states.items() if starts[0] + slack <= t < starts[1]]
-    assert stale and all(s == (True, ControllerState.FAULT_STALE_WAVES) for s in stale), stale[:5]
-    cmds = [c for t, c in peer.cmds.items() if starts[0] + slack <= t < starts[1]]
-    assert cmds and all(c[0] < 0 and c[2] > 0 and abs(c[0]) <= math.radians(60.0) + 1e-12 for c in cmds)
-    good = [s for t, s in peer.states.items() if starts[1] + slack <= t < starts[2]]
-    assert good and all(s == (False, ControllerState.FAULT_NONE) for s in good), good[:5]
-    assert 'no wave wrench within input_timeout_s' in res.stderr, res.stderr

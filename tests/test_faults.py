@@ -364,23 +364,35 @@ def _bag_counts_match_metadata(bag: pathlib.Path) -> dict[str, int]:
     return counted
 
 
+def _start_sil_run(out: pathlib.Path, name: str, duration_s: float) -> subprocess.Popen:
+    """``sil run`` in a process of its own; its stdout lines are collected in ``cli.lines``."""
+    cli = subprocess.Popen([sys.executable, '-m', 'auv_sil.cli', 'run', '--duration', f'{duration_s:g}',
+                            '--transient', '1', '--out', str(out), '--name', name], stdout=subprocess.PIPE,
+                           stderr=subprocess.PIPE, text=True, stdin=subprocess.DEVNULL)
+    cli.lines = []  # type: ignore[attr-defined]
+    threading.Thread(target=lambda: cli.lines.extend(cli.stdout), daemon=True).start()  # type: ignore[attr-defined]
+    return cli
+
+
+def _wait_running(cli: subprocess.Popen) -> dict[int, str]:
+    """Wait for the first progress line (sim t = 1 s: the graph runs and records); return
+    the four node processes."""
+    lines = cli.lines  # type: ignore[attr-defined]
+    wait_for(lambda: any(' sim ' in ln for ln in lines) or cli.poll() is not None, 90.0, what='progress')
+    assert cli.poll() is None, f'sil run ended early: {lines}'
+    kids = children_of(cli.pid)
+    assert len(kids) == 4 and all('--params-file' in c for c in kids.values()), kids
+    return kids
+
+
 @pytest.mark.parametrize('sig,again', [(signal.SIGINT, None), (signal.SIGTERM, signal.SIGINT)],
                          ids=['SIGINT', 'SIGTERM-then-SIGINT'])
 def test_signal_to_sil_run_leaves_no_child_and_a_finalised_bag(tmp_path, sig, again):
     """A signal (and an impatient Ctrl-C during the clean-up) stops every node and closes the bag."""
     out = tmp_path / 'bags'
-    cli = subprocess.Popen([sys.executable, '-m', 'auv_sil.cli', 'run', '--duration', '4', '--transient', '1',
-                            '--out', str(out), '--name', 'sig'], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                           text=True, stdin=subprocess.DEVNULL)
-    lines: list[str] = []
-    reader = threading.Thread(target=lambda: lines.extend(cli.stdout), daemon=True)
-    reader.start()
+    cli = _start_sil_run(out, 'sig', 4.0)
     try:
-        # the first progress line comes at sim t = 1 s: the graph is running and recording
-        wait_for(lambda: any(' sim ' in ln for ln in lines) or cli.poll() is not None, 90.0, what='progress')
-        assert cli.poll() is None, f'sil run ended early: {lines}'
-        kids = children_of(cli.pid)
-        assert len(kids) == 4 and all('--params-file' in c for c in kids.values()), kids
+        kids = _wait_running(cli)
         t_sig = time.monotonic()
         cli.send_signal(sig)
         if again is not None:  # while the runner is stopping its nodes
@@ -407,17 +419,10 @@ def test_sigkill_of_sil_run_stops_every_node_and_the_bag_reads(tmp_path):
     """A runner killed outright cannot clean up: its nodes get SIGTERM from the kernel
     (PR_SET_PDEATHSIG), stop on their own, and the recorder closes the bag."""
     out = tmp_path / 'bags'
-    cli = subprocess.Popen([sys.executable, '-m', 'auv_sil.cli', 'run', '--duration', '30', '--transient', '1',
-                            '--out', str(out), '--name', 'killed'], stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                           text=True, stdin=subprocess.DEVNULL)
-    lines: list[str] = []
-    reader = threading.Thread(target=lambda: lines.extend(cli.stdout), daemon=True)
-    reader.start()
+    cli = _start_sil_run(out, 'killed', 30.0)
+    kids: dict[int, str] = {}
     try:
-        wait_for(lambda: any(' sim ' in ln for ln in lines) or cli.poll() is not None, 90.0, what='progress')
-        assert cli.poll() is None, f'sil run ended early: {lines}'
-        kids = children_of(cli.pid)
-        assert len(kids) == 4, kids
+        kids = _wait_running(cli)
         cli.kill()
         cli.wait(timeout=10)
         wait_for(lambda: not [pid for pid in kids if alive(pid)], 30.0, what='every node to exit')
@@ -425,8 +430,9 @@ def test_sigkill_of_sil_run_stops_every_node_and_the_bag_reads(tmp_path):
         if cli.poll() is None:
             cli.kill()
             cli.wait(timeout=10)
-        for pid in children_of(cli.pid) if cli.poll() is None else []:
-            os.kill(pid, signal.SIGKILL)
+        for pid in kids:  # a failed test must not leave orphans behind either
+            if alive(pid):
+                os.kill(pid, signal.SIGKILL)
     assert not processes_mentioning(str(out)), 'a process of the run is still alive'
     counts = _bag_counts_match_metadata(out / 'killed')
     assert counts['/clock'] >= 1000, counts  # at least the first simulated second is in the bag
