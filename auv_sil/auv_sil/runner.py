@@ -237,6 +237,9 @@ def graph_env(domain: int, network: bool) -> dict[str, str]:
     if not network:
         env.pop('ROS_STATIC_PEERS', None)
     env['PYTHONUNBUFFERED'] = '1'
+    # one BLAS thread per node: a second OpenBLAS thread spin-waits on the other core
+    # (docs/performance.md); a value set by the user is kept
+    env.setdefault('OPENBLAS_NUM_THREADS', '1')
     return env
 
 

@@ -266,6 +266,7 @@ class HullWaveLoads:
             np.stack([np.concatenate([w, w]), -np.concatenate([k, k]),
                       np.concatenate([eps, eps - 0.5 * math.pi])], axis=1))  # (2N, 3)
         self._mk2 = -np.concatenate([k, k])
+        self._v3 = np.ones(3)
         # DepthReference.NOMINAL: the attenuation e^{-k h_B} is fixed, computed once here
         # (the same expression as the ACTUAL path, so both agree bit for bit at d = h_B)
         self._att_nominal: NDArray[np.float64] | None = None
@@ -302,7 +303,10 @@ class HullWaveLoads:
         n2 = 2 * self._n
         x = np.empty(n2 + 12)
         c = x[:n2]
-        np.dot(self._M3, (t, X0, 1.0), out=c)
+        v3 = self._v3  # reused (t, X0, 1): no tuple -> array conversion per call
+        v3[0] = t
+        v3[1] = X0
+        np.dot(self._M3, v3, out=c)
         np.cos(c, out=c)
         zeta = float(self._amp_elev @ c[:self._n]) if elevation else 0.0
         att = self._att_nominal

@@ -37,4 +37,9 @@ class BackwardDifference:
         if prev is None:
             return [0.0] * len(cur)
         tc = self._period
+        if len(cur) == 6 and len(prev) == 6:  # the per-step case, written out (same arithmetic)
+            a0, a1, a2, a3, a4, a5 = cur
+            b0, b1, b2, b3, b4, b5 = prev
+            return [(a0 - b0) / tc, (a1 - b1) / tc, (a2 - b2) / tc, (a3 - b3) / tc, (a4 - b4) / tc,
+                    (a5 - b5) / tc]
         return [(a - b) / tc for a, b in zip(cur, prev)]
