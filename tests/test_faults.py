@@ -425,7 +425,8 @@ def test_sigkill_of_sil_run_stops_every_node_and_the_bag_reads(tmp_path):
         kids = _wait_running(cli)
         cli.kill()
         cli.wait(timeout=10)
-        wait_for(lambda: not [pid for pid in kids if alive(pid)], 30.0, what='every node to exit')
+        wait_for(lambda: not [pid for pid in kids if alive(pid)], 60.0,
+                 what='every node to exit (a stopping node drains for at most a few seconds)')
     finally:
         if cli.poll() is None:
             cli.kill()

@@ -253,7 +253,7 @@ def wait_for_matches(node: Node, publishers: dict[str, Any], required_subs: dict
         missing = []
         for topic, n in required_subs.items():
             pub = publishers.get(topic)
-            have = pub.get_subscription_count() if pub is not None else node.count_subscribers(topic)
+            have = _lockstep_readers(node, topic, pub)
             if have < n:
                 missing.append(f'{topic} has {have} of {n} readers')
         for topic, n in required_pubs.items():
@@ -271,6 +271,21 @@ def wait_for_matches(node: Node, publishers: dict[str, Any], required_subs: dict
             spin(0.01)
         else:
             time.sleep(0.01)
+
+
+def _lockstep_readers(node: Node, topic: str, pub: Any) -> int:
+    """Readers of ``topic`` that count for the start-up: the RELIABLE ones (the lockstep QoS),
+    and only once this publisher has matched every reader discovered on the topic.
+
+    A sim-time node's own /clock subscription (rclpy's TimeSource: best effort) exists for a
+    moment at start-up before ``StampClock`` removes it; counting it as the recorder would
+    let the plant start publishing /clock before the recorder's reader is matched, and those
+    samples would be lost to the bag.
+    """
+    infos = node.get_subscriptions_info_by_topic(topic)
+    reliable = sum(1 for i in infos if i.qos_profile.reliability == ReliabilityPolicy.RELIABLE)
+    matched = pub.get_subscription_count() if pub is not None else node.count_subscribers(topic)
+    return reliable if matched >= len(infos) else min(reliable, matched - (len(infos) - reliable))
 
 
 @dataclass
