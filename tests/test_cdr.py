@@ -147,3 +147,12 @@ def test_encoder_reuse_does_not_leak_between_messages():
 def test_truncated_bytes_give_one_line_error(decoder):
     with pytest.raises(cdr.CdrError, match='are not a serialized'):
         decoder(b'\x00\x01\x00\x00' + b'\x00' * 10)
+
+
+def test_stamp_reads_either_byte_order_and_refuses_short_bytes():
+    t_ns = 7_000_000_123
+    le = cdr.clock_encoder().encode(t_ns)
+    be = b'\x00\x00\x00\x00' + (7).to_bytes(4, 'big') + (123).to_bytes(4, 'big')  # CDR_BE encapsulation
+    assert cdr.stamp_ns(le) == cdr.stamp_ns(be) == t_ns
+    with pytest.raises(cdr.CdrError, match='shorter than a CDR time stamp'):
+        cdr.stamp_ns(le[:11])

@@ -29,6 +29,7 @@ __all__ = ['CdrError', 'stamp_ns', 'Encoder', 'odometry_encoder', 'imu_encoder',
 _HEADER = b'\x00\x01\x00\x00'  # CDR_LE encapsulation, options 0
 _u32 = struct.Struct('<I').unpack_from
 _stamp = struct.Struct('<iI')
+_stamp_be = struct.Struct('>iI')
 _d3 = struct.Struct('<3d')
 _d4 = struct.Struct('<4d')
 _d6 = struct.Struct('<6d')
@@ -46,7 +47,21 @@ def _align(off: int, n: int) -> int:
 
 
 def stamp_ns(data: bytes) -> int:
-    """``header.stamp`` (or ``Clock.clock``) of a serialized message, integer nanoseconds."""
+    """The leading ``builtin_interfaces/Time`` of a serialized message (``header.stamp``,
+    ``Clock.clock``), integer nanoseconds; either CDR byte order (the encapsulation says).
+    This is what the recorder and the bag tools key messages by.
+
+    Raises:
+        CdrError: fewer bytes than a stamp.
+    """
+    if len(data) < 12:
+        raise CdrError(f'{len(data)} bytes are shorter than a CDR time stamp (12)')
+    sec, nsec = (_stamp if data[1] & 1 else _stamp_be).unpack_from(data, 4)
+    return sec * _NSEC + nsec
+
+
+def _stamp_le(data: bytes) -> int:
+    """:func:`stamp_ns` of the little-endian layout the decoders read (no checks)."""
     sec, nsec = _stamp.unpack_from(data, 4)
     return sec * _NSEC + nsec
 
@@ -248,13 +263,13 @@ def _odometry(data: bytes):
     off = _align(_skip_string(data, _skip_header(data)), 8)
     pose = _d7.unpack_from(data, off)
     twist = _d6.unpack_from(data, off + 56 + 288)
-    return stamp_ns(data), pose, twist
+    return _stamp_le(data), pose, twist
 
 
 def _imu(data: bytes):
     """(t_ns, orientation (4,) xyzw, angular velocity (3,), linear acceleration (3,)) of an Imu."""
     off = _align(_skip_header(data), 8)
-    return (stamp_ns(data), _d4.unpack_from(data, off), _d3.unpack_from(data, off + 104),
+    return (_stamp_le(data), _d4.unpack_from(data, off), _d3.unpack_from(data, off + 104),
             _d3.unpack_from(data, off + 200))
 
 
@@ -271,22 +286,22 @@ def _joint_state(data: bytes):
         off += 4 + n
     pos, off = _f64_seq(data, off)
     vel, off = _f64_seq(data, off)
-    return stamp_ns(data), tuple(names), pos, vel
+    return _stamp_le(data), tuple(names), pos, vel
 
 
 def _wrench(data: bytes):
     """(t_ns, (fx fy fz tx ty tz)) of a WrenchStamped."""
-    return stamp_ns(data), _d6.unpack_from(data, _align(_skip_header(data), 8))
+    return _stamp_le(data), _d6.unpack_from(data, _align(_skip_header(data), 8))
 
 
 def _fin_rate(data: bytes):
     """(t_ns, rate (4,)) of a FinRateCommand."""
-    return stamp_ns(data), _d4.unpack_from(data, _align(_skip_header(data), 8))
+    return _stamp_le(data), _d4.unpack_from(data, _align(_skip_header(data), 8))
 
 
 def _clock(data: bytes):
     """t_ns of a Clock."""
-    return stamp_ns(data)
+    return _stamp_le(data)
 
 
 decode_odometry = _checked('nav_msgs/Odometry', _odometry)

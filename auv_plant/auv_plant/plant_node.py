@@ -140,7 +140,7 @@ class PlantNode:
         alpha, omega = x[12:16], x[16:20]
         quat = quaternion_enu_from_euler_ned(phi, theta, psi)
         ang = (pr, -qr, -rr)  # body FRD -> FLU
-        self.pub_odom.publish(self.enc_odom.encode(t_ns, (e, n, -d) + tuple(quat),  # NED -> ENU
+        self.pub_odom.publish(self.enc_odom.encode(t_ns, (e, n, -d) + quat,  # NED -> ENU
                                                    (u, -v, -w) + ang))
         self.pub_fins.publish(self.enc_fins.encode(t_ns, alpha, omega))
         fx, fy, fz = self._specific_force(phi, theta, u, v, w, pr, qr, rr)

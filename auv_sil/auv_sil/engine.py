@@ -28,7 +28,6 @@ from numpy.typing import NDArray
 
 from auv_controller.controller import IntegratedController
 from auv_controller.params import ModelTerms
-from auv_plant.frames import quaternion_enu_from_euler_ned, quaternion_enu_to_euler_ned
 from auv_plant.frames import roll_pitch_via_rep103 as roll_pitch
 from auv_plant.model import Plant
 from auv_waves.loads import HullWaveLoads
@@ -37,7 +36,7 @@ from auv_waves.motion import BackwardDifference
 from auv_sil.scenario import Scenario, core_params
 from auv_sil.stats import RunStats, run_stats
 
-__all__ = ['Cores', 'build_cores', 'imu_attitude', 'RunRecord', 'RunResult', 'run']
+__all__ = ['Cores', 'build_cores', 'RunRecord', 'RunResult', 'run']
 
 
 @dataclass
@@ -59,11 +58,6 @@ def build_cores(s: Scenario) -> Cores:
     controller = IntegratedController(p.controller, p.plant.vehicle, p.plant.fins)
     return Cores(plant=plant, waves=waves, controller=controller,
                  motion=BackwardDifference(s.control_period))
-
-
-def imu_attitude(phi: float, theta: float, psi: float) -> tuple[float, float, float]:
-    """The attitude a controller reads back from the IMU's REP-103 quaternion (rad, NED/FRD)."""
-    return quaternion_enu_to_euler_ned(quaternion_enu_from_euler_ned(phi, theta, psi))
 
 
 @dataclass
@@ -119,7 +113,7 @@ def run(s: Scenario, *, record: bool = False) -> RunResult:
         theta_log[k] = eta[4]
         accel = motion.update(nu)
         wave = waves.wrench(t, eta, nu, accel)
-        phi, theta = roll_pitch(eta[3], eta[4], eta[5])  # = imu_attitude(...)[:2], fused
+        phi, theta = roll_pitch(eta[3], eta[4], eta[5])  # as the controller reads the IMU quaternion
         if coupled:
             out = controller.step(t, phi, theta, nu[3], nu[4], nu[5], alpha, omega, wave_prev,
                                   v=nu[1], w=nu[2], vdot=accel[1], wdot=accel[2], rdot=accel[5])

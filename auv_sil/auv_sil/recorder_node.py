@@ -14,10 +14,10 @@ from __future__ import annotations
 
 import importlib
 import pathlib
-import struct
 import sys
 import time
 
+from auv_plant.cdr import stamp_ns as cdr_stamp_ns
 from auv_plant.rosio import (QOS_LOCKSTEP, TOPIC_TYPES, LeanSpinner, ParamError, StampClock, declare,
                              declare_clock_source, run_node, stop_requested)
 from rclpy.node import Node
@@ -36,13 +36,6 @@ def message_class(type_name: str):
         return getattr(importlib.import_module(f'{parts[0]}.msg'), parts[2])
     except (ImportError, AttributeError) as err:
         raise ParamError(f'topic type {type_name!r} is not installed ({err})') from err
-
-
-def cdr_stamp_ns(data: bytes) -> int:
-    """The leading builtin_interfaces/Time of a CDR message (Header.stamp, Clock.clock), in ns."""
-    little = data[1] & 1  # encapsulation: 0x0001 CDR_LE, 0x0000 CDR_BE
-    sec, nsec = struct.unpack_from('<iI' if little else '>iI', data, 4)
-    return sec * 1_000_000_000 + nsec
 
 
 class RecorderNode:

@@ -21,13 +21,13 @@ from __future__ import annotations
 import dataclasses
 import math
 import pathlib
-import struct
 import time
 from collections.abc import Callable, Iterable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
 import yaml
+from auv_plant.cdr import stamp_ns as cdr_stamp_ns  # re-exported: the bag tools' stamp key
 
 from auv_sil.bag import BagError, BagReader, MissingTopicError
 from auv_sil.report import bag_root, bag_scenario
@@ -48,14 +48,6 @@ class ReplayError(Exception):
 
     def __init__(self, message: str) -> None:
         super().__init__(' '.join(str(message).split()))
-
-
-def cdr_stamp_ns(data: bytes) -> int:
-    """The leading builtin_interfaces/Time of a CDR message (Header.stamp, Clock.clock), ns."""
-    if len(data) < 12:
-        raise ValueError('CDR message shorter than its time stamp')
-    sec, nsec = struct.unpack_from('<iI' if data[1] & 1 else '>iI', data, 4)
-    return sec * 1_000_000_000 + nsec
 
 
 class RecordedWaves:
