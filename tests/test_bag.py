@@ -684,8 +684,8 @@ ROSBAGS_SCRIPT = textwrap.dedent(
 def test_rosbags_reads_the_bag(tmp_path: Path) -> None:
     """rosbags (an independent reader) opens the bag and decodes it with its own definitions.
 
-    rosbags is not a project dependency: the test runs it in-process if importable, or
-    with the interpreter named by $ROSBAGS_PYTHON (a separate venv), else it skips.
+    rosbags is a pinned test dependency (tools/requirements.txt); the check runs it in a
+    child interpreter ($ROSBAGS_PYTHON if set, else this one).
     rosbags rejects Fast-CDR's 4 trailing padding bytes after an empty float64 sequence at
     the end of a message (JointState with effort=[]): "CDR message size mismatch". rclpy,
     mcap_ros2 and rosbag2 accept those bytes; it is rosbags' strictness, not the bag.
@@ -693,14 +693,7 @@ def test_rosbags_reads_the_bag(tmp_path: Path) -> None:
     import json
 
     written = write_sample_bag(tmp_path / "rb", steps=30)
-    interpreter = os.environ.get("ROSBAGS_PYTHON")
-    try:
-        import rosbags  # noqa: F401
-
-        interpreter = sys.executable
-    except ImportError:
-        if not interpreter:
-            pytest.skip("rosbags not importable and $ROSBAGS_PYTHON not set")
+    interpreter = os.environ.get("ROSBAGS_PYTHON") or sys.executable
     result = subprocess.run(
         [interpreter, "-c", ROSBAGS_SCRIPT, str(tmp_path / "rb")],
         capture_output=True, text=True, timeout=120, check=True,
