@@ -70,12 +70,10 @@ class GraphOptions:
     poll_s: float = 0.1
     python: str = sys.executable
     wave_source: str = 'model'  # 'model': the wave node; 'replay:<bag>': recorded wave loads
-    # 'topic': rclpy's /clock subscription in every sim-time node (the default); 'stamps':
-    # the wave node, controller and recorder keep use_sim_time but follow the lockstep
-    # stamps instead of each reading /clock (rosio.StampClock; docs/performance.md: about
-    # -9 % CPU, but bags of runs stopped by a signal lost /clock samples with it, cause not
-    # found, so it is opt-in)
-    clock_source: str = 'topic'
+    # 'stamps': the wave node, controller and recorder keep use_sim_time but follow the
+    # lockstep stamps instead of each reading /clock (rosio.StampClock); 'topic': rclpy's
+    # /clock subscription in every node (docs/performance.md has the cost of each)
+    clock_source: str = 'stamps'
     recorder_batch_ms: float = 5.0  # the recorder takes its messages once per batch (0: per message)
     extra_params: dict[str, dict[str, object]] = field(default_factory=dict)  # role -> overrides
 
@@ -129,9 +127,9 @@ def node_parameters(s: Scenario, *, bag_dir: pathlib.Path, options: GraphOptions
               'startup_timeout_s': float(options.startup_timeout_s)}
     clock = {'clock_source': options.clock_source}
     coupled = c.model_terms is not ModelTerms.MEASURED  # the controller also reads /auv/odom
-    # /clock readers that count (reliable ones, rosio.wait_for_matches): the recorder; the
-    # nodes' own sim-time /clock subscriptions are best effort and do not count
-    clock_readers = 1
+    # /clock readers: the recorder, plus the sim-time clocks of the wave node and controller
+    # when they read the topic (clock_source: topic)
+    clock_readers = 1 if options.clock_source == 'stamps' else 3
     params: dict[str, dict[str, object]] = {
         'recorder': {'use_sim_time': True, 'output': str(bag_dir), **clock,
                      'batch_ms': float(options.recorder_batch_ms)},
