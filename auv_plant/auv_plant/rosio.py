@@ -243,22 +243,12 @@ class LeanSpinner:
         return n
 
 
-#: How long every required match must hold before the first message (s). Fast DDS matches
-#: a writer to a reader before the reader has matched the writer back; samples sent in that
-#: gap are dropped by the reader and only repaired at the writer's next heartbeat (seconds
-#: later), so a run stopped in between lost them (a bag with 64-103 of about 1015 /clock
-#: samples after a stop signal at sim t = 1 s). Waiting lets the reader side catch up.
-MATCH_SETTLE_S = 1.0
-
-
 def wait_for_matches(node: Node, publishers: dict[str, Any], required_subs: dict[str, int],
                      subscriptions: dict[str, Any], required_pubs: dict[str, int], timeout: float,
                      spin: Callable[[float], Any] | None = None) -> None:
     """Block until each named publisher has >= N matched readers and each named subscription
-    >= N matched writers, held for :data:`MATCH_SETTLE_S`; raise StartupError naming what is
-    missing after ``timeout`` s."""
+    >= N matched writers; raise StartupError naming what is missing after ``timeout`` s."""
     end = time.monotonic() + timeout
-    settled_at: list[float] = []
     while True:
         missing = []
         for topic, n in required_subs.items():
@@ -272,12 +262,7 @@ def wait_for_matches(node: Node, publishers: dict[str, Any], required_subs: dict
             if have < n:
                 missing.append(f'{topic} has {have} of {n} writers')
         if not missing:
-            if not settled_at:
-                settled_at.append(time.monotonic())
-            if time.monotonic() - settled_at[0] >= MATCH_SETTLE_S:
-                return
-        else:
-            settled_at.clear()
+            return
         if STOP.is_set():
             raise KeyboardInterrupt
         if time.monotonic() > end:
