@@ -127,9 +127,9 @@ def node_parameters(s: Scenario, *, bag_dir: pathlib.Path, options: GraphOptions
               'startup_timeout_s': float(options.startup_timeout_s)}
     clock = {'clock_source': options.clock_source}
     coupled = c.model_terms is not ModelTerms.MEASURED  # the controller also reads /auv/odom
-    # /clock readers: the recorder, plus the sim-time clocks of the wave node and controller
-    # when they read the topic (clock_source: topic)
-    clock_readers = 1 if options.clock_source == 'stamps' else 3
+    # /clock readers that count (reliable ones, rosio.wait_for_matches): the recorder; the
+    # nodes' own sim-time /clock subscriptions (clock_source: topic) are best effort
+    clock_readers = 1
     params: dict[str, dict[str, object]] = {
         'recorder': {'use_sim_time': True, 'output': str(bag_dir), **clock,
                      'batch_ms': float(options.recorder_batch_ms)},
@@ -237,9 +237,6 @@ def graph_env(domain: int, network: bool) -> dict[str, str]:
     if not network:
         env.pop('ROS_STATIC_PEERS', None)
     env['PYTHONUNBUFFERED'] = '1'
-    # one BLAS thread per node: a second OpenBLAS thread spin-waits on the other core
-    # (docs/performance.md); a value set by the user is kept
-    env.setdefault('OPENBLAS_NUM_THREADS', '1')
     return env
 
 
