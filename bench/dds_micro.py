@@ -38,6 +38,7 @@ import sys
 import time
 
 import rclpy
+from auv_plant.dds_profile import use_bench_dds_profile
 from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
@@ -454,6 +455,7 @@ def main() -> int:
     ap.add_argument('--steps', type=int, default=10000)
     ap.add_argument('--variant', default='graph', choices=list(VARIANTS))
     args = ap.parse_args()
+    use_bench_dds_profile()  # the nodes' DDS profile (auv_plant.dds_profile)
     rclpy.init(signal_handler_options=SignalHandlerOptions.NO)
     signal.signal(signal.SIGINT, _on_signal)
     signal.signal(signal.SIGTERM, _on_signal)

@@ -364,16 +364,6 @@ def _bag_counts_match_metadata(bag: pathlib.Path) -> dict[str, int]:
     return counted
 
 
-def _known_clock_loss(counts: dict[str, int]) -> None:
-    """Open bug (issue 4 note): a run stopped in its first second can leave a bag whose
-    /clock has about 64 samples while every other topic has all of them. Reported as an
-    expected failure (xfail, visible in the summary) only in exactly that shape; any other
-    shortfall still fails the test."""
-    others = [n for t, n in counts.items() if t != '/clock']
-    if counts.get('/clock', 0) < 1000 and others and min(others) >= 1000:
-        pytest.xfail(f'known /clock loss in a run stopped early (open bug): {counts}')
-
-
 def _start_sil_run(out: pathlib.Path, name: str, duration_s: float) -> subprocess.Popen:
     """``sil run`` in a process of its own; its stdout lines are collected in ``cli.lines``."""
     cli = subprocess.Popen([sys.executable, '-m', 'auv_sil.cli', 'run', '--duration', f'{duration_s:g}',
@@ -422,7 +412,6 @@ def test_signal_to_sil_run_leaves_no_child_and_a_finalised_bag(tmp_path, sig, ag
     assert not [pid for pid in kids if alive(pid)], 'a node process outlived the runner'
     assert not processes_mentioning(str(out)), 'a process of the run is still alive'
     counts = _bag_counts_match_metadata(out / 'sig')
-    _known_clock_loss(counts)
     assert 1000 <= counts['/clock'] <= 4001, counts
 
 
@@ -447,5 +436,4 @@ def test_sigkill_of_sil_run_stops_every_node_and_the_bag_reads(tmp_path):
                 os.kill(pid, signal.SIGKILL)
     assert not processes_mentioning(str(out)), 'a process of the run is still alive'
     counts = _bag_counts_match_metadata(out / 'killed')
-    _known_clock_loss(counts)
     assert counts['/clock'] >= 1000, counts  # at least the first simulated second is in the bag

@@ -24,8 +24,11 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.time import Time
 
+from auv_plant.dds_profile import DDS_PROFILE, use_bench_dds_profile
+
 __all__ = ['TOPICS', 'QOS_LOCKSTEP', 'FIN_NAMES', 'ParamError', 'StartupError', 'declare', 'stamp_to_ns',
-           'ns_to_stamp', 'set_stamp', 'LeanSpinner', 'StampClock', 'declare_clock_source', 'parse_counts', 'wait_for_matches', 'run_node', 'STOP', 'stop_requested', 'drain_publishers']
+           'ns_to_stamp', 'set_stamp', 'LeanSpinner', 'StampClock', 'declare_clock_source', 'parse_counts', 'wait_for_matches', 'run_node', 'STOP', 'stop_requested', 'drain_publishers',
+           'DDS_PROFILE', 'use_bench_dds_profile']
 
 #: The topic contract (README, "Topics"). Values are the default names; every node lets
 #: them be remapped with the usual ``--ros-args -r old:=new``.
@@ -337,6 +340,7 @@ def run_node(factory: Callable[[], Any], args: Sequence[str] | None = None, *,
     import rclpy
     from rclpy.signals import SignalHandlerOptions
 
+    use_bench_dds_profile()
     try:
         rclpy.init(args=list(args) if args is not None else None, signal_handler_options=SignalHandlerOptions.NO)
     except _rclpy.RCLError as err:  # malformed --ros-args (rcl has logged its own line too)

@@ -36,8 +36,10 @@ from dataclasses import dataclass, field
 
 import yaml
 
-from auv_sil.results import ResultRow
 from auv_controller.params import ModelTerms
+from auv_plant.dds_profile import use_bench_dds_profile
+
+from auv_sil.results import ResultRow
 
 from auv_sil.scenario import Disturbance, Scenario, ScenarioError, core_params
 
@@ -237,6 +239,7 @@ def graph_env(domain: int, network: bool) -> dict[str, str]:
     if not network:
         env.pop('ROS_STATIC_PEERS', None)
     env['PYTHONUNBUFFERED'] = '1'
+    use_bench_dds_profile(env)  # 50 ms heartbeats: a dropped sample is repaired at once (rosio)
     return env
 
 

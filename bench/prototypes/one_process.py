@@ -5,6 +5,7 @@ Fast DDS then delivers intra-process (no wake-ups, no transport). Usage:
 """
 import os, sys, time, pathlib, tempfile, yaml, json, resource
 import rclpy
+from auv_plant.dds_profile import use_bench_dds_profile
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.signals import SignalHandlerOptions
 from auv_sil.runner import node_parameters, GraphOptions, claim_domain, graph_env
@@ -48,6 +49,7 @@ class MultiSpinner:
 
 with claim_domain(None) as dom:
     os.environ.update(graph_env(dom, False))
+    use_bench_dds_profile()  # the nodes' DDS profile (auv_plant.dds_profile)
     rclpy.init(args=['--ros-args', '--params-file', str(pf)], signal_handler_options=SignalHandlerOptions.NO)
     from auv_plant.plant_node import PlantNode
     from auv_waves.wave_node import WaveNode
