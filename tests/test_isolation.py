@@ -93,6 +93,13 @@ def test_localhost_only_by_default_and_network_only_when_asked(monkeypatch):
     assert os.environ['ROS_DOMAIN_ID'] == '0', 'the runner must not change its own environment'
 
 
+def test_nodes_get_one_blas_thread_unless_the_user_chose(monkeypatch):
+    monkeypatch.delenv('OPENBLAS_NUM_THREADS', raising=False)
+    assert graph_env(17, network=False)['OPENBLAS_NUM_THREADS'] == '1'
+    monkeypatch.setenv('OPENBLAS_NUM_THREADS', '4')
+    assert graph_env(17, network=False)['OPENBLAS_NUM_THREADS'] == '4'
+
+
 @pytest.mark.parametrize('argv,network', [(['run'], False), (['run', '--network'], True),
                                           (['campaign'], False), (['campaign', '--network'], True)])
 def test_cli_network_flag_is_the_only_way_to_a_real_network(argv, network):

@@ -46,6 +46,10 @@ def run_experiment(scenarios: Sequence[Scenario], *, jobs: int | None = None,
                 progress(i + 1, len(scenarios), rows[i])
     else:
         # Longest first is not needed: all runs have the same length.
+        # One BLAS thread per worker (the spawned workers read this when they import numpy):
+        # OpenBLAS would split the wave map's 210 x 212 matrix-vector product over two
+        # threads whose spin-waits take the other worker's core (docs/performance.md).
+        os.environ.setdefault('OPENBLAS_NUM_THREADS', '1')
         ctx = multiprocessing.get_context('spawn')
         with ctx.Pool(jobs) as pool:
             done = 0

@@ -239,6 +239,9 @@ def graph_env(domain: int, network: bool) -> dict[str, str]:
     if not network:
         env.pop('ROS_STATIC_PEERS', None)
     env['PYTHONUNBUFFERED'] = '1'
+    # one BLAS thread per node: a second OpenBLAS thread spin-waits on the other core
+    # (docs/performance.md); a value set by the user is kept
+    env.setdefault('OPENBLAS_NUM_THREADS', '1')
     use_bench_dds_profile(env)  # 50 ms heartbeats: a dropped sample is repaired at once (rosio)
     return env
 
