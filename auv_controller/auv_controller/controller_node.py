@@ -14,7 +14,9 @@ Two triggers (parameter ``trigger``):
   of t_k (and, in feedforward mode, the wave wrench of t_{k-1}) is held. No lockstep
   knowledge: it simply answers each sample, so the plant's lockstep is what paces it.
 - ``timer`` (a real vehicle): a timer at ``control_rate_hz`` on the node clock (wall time
-  with ``use_sim_time: false``) uses the latest samples.
+  with ``use_sim_time: false``) uses the latest samples. Its topics then use the vehicle
+  QoS (parameter ``qos``, default ``auto``): inputs best effort, which also matches a
+  driver's best-effort sensor topics, and commands reliable, newest 10.
 
 Input faults: a non-finite or stale (older than ``input_timeout_s``) IMU sample or fin
 state, or in feedforward mode a stale wave wrench, makes the node command the safe state
@@ -32,7 +34,7 @@ from auv_plant.fins import FinParams
 from auv_plant.frames import quaternion_enu_to_euler_ned
 from auv_plant.params import VehicleParams
 from auv_plant import cdr
-from auv_plant.rosio import (FIN_NAMES, QOS_LOCKSTEP, TOPICS, LeanSpinner, ParamError, StampClock, declare,
+from auv_plant.rosio import (FIN_NAMES, QOS_LOCKSTEP, QOS_VEHICLE_IN, QOS_VEHICLE_OUT, TOPICS, LeanSpinner, ParamError, StampClock, declare,
                              declare_clock_source, parse_counts, run_node, stop_requested, wait_for_matches)
 from auv_stab_msgs.msg import ControllerState, FinRateCommand
 from geometry_msgs.msg import WrenchStamped
@@ -81,6 +83,13 @@ class ControllerNode:
                  low=0.1, high=1000.0)
         self.trigger = d('trigger', 'sample', 'sample: one step per IMU sample (SIL); timer: own rate',
                          choices=['sample', 'timer'])
+        qos_choice = d('qos', 'auto', 'QoS of the topics: lockstep (reliable, keep all: the SIL graph), '
+                       'vehicle (inputs best effort, newest 10, matching a driver\'s sensor QoS; outputs '
+                       'reliable, newest 10), auto (lockstep with trigger sample, vehicle with trigger timer)',
+                       choices=['auto', 'lockstep', 'vehicle'])
+        if qos_choice == 'auto':
+            qos_choice = 'lockstep' if self.trigger == 'sample' else 'vehicle'
+        self.qos = qos_choice
         self.input_timeout = d('input_timeout_s', 0.5, 'inputs older than this are faults', unit='s',
                                low=1e-4, high=3600.0)
         self.safe_rate = math.radians(d('safe_rate_deg_s', 60.0, 'fin rate limit of the safe state',
@@ -114,9 +123,9 @@ class ControllerNode:
         self.tc_ns = int(round(1e9 / rate))
         self.feedforward = self.params.disturbance is Disturbance.FEEDFORWARD
         self.coupled = self.params.model_terms is not ModelTerms.MEASURED
-        qos = QOS_LOCKSTEP
-        self.pub_cmd = node.create_publisher(FinRateCommand, TOPICS['fins_cmd'], qos)
-        self.pub_state = node.create_publisher(ControllerState, TOPICS['controller_state'], qos)
+        qos, qos_out = (QOS_LOCKSTEP, QOS_LOCKSTEP) if self.qos == 'lockstep' else (QOS_VEHICLE_IN, QOS_VEHICLE_OUT)
+        self.pub_cmd = node.create_publisher(FinRateCommand, TOPICS['fins_cmd'], qos_out)
+        self.pub_state = node.create_publisher(ControllerState, TOPICS['controller_state'], qos_out)
         # Inputs are taken as serialized bytes and decoded with struct (auv_plant.cdr).
         node.create_subscription(Imu, TOPICS['imu'], self._on_imu, qos, raw=True)
         node.create_subscription(JointState, TOPICS['fins_state'], self._on_fins, qos, raw=True)

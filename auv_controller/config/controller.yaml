@@ -9,6 +9,7 @@
     clock_source: topic           # with use_sim_time: topic (/clock) or stamps (follow the lockstep stamps)
     control_rate_hz: 1000.0       # T = 1 ms, seed [49]
     trigger: sample               # sample: one step per IMU sample (SIL); timer: own rate (vehicle)
+    qos: auto                     # lockstep (reliable, keep all), vehicle (inputs best effort), auto: by trigger
     input_timeout_s: 0.5          # older inputs are faults (timer trigger)
     safe_rate_deg_s: 60.0         # fin rate limit of the safe state
     speed: 1.832

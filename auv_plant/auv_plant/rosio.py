@@ -26,7 +26,7 @@ from rclpy.time import Time
 
 from auv_plant.dds_profile import DDS_PROFILE, use_bench_dds_profile
 
-__all__ = ['TOPICS', 'QOS_LOCKSTEP', 'FIN_NAMES', 'ParamError', 'StartupError', 'declare', 'stamp_to_ns',
+__all__ = ['TOPICS', 'QOS_LOCKSTEP', 'QOS_VEHICLE_IN', 'QOS_VEHICLE_OUT', 'FIN_NAMES', 'ParamError', 'StartupError', 'declare', 'stamp_to_ns',
            'ns_to_stamp', 'set_stamp', 'LeanSpinner', 'StampClock', 'declare_clock_source', 'parse_counts', 'wait_for_matches', 'run_node', 'STOP', 'stop_requested', 'drain_publishers',
            'DDS_PROFILE', 'use_bench_dds_profile']
 
@@ -62,6 +62,18 @@ FIN_NAMES = ('fin1', 'fin2', 'fin3', 'fin4')
 #: nothing old (the nodes wait for their readers before they publish, see wait_for_matches).
 QOS_LOCKSTEP = QoSProfile(history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE,
                           durability=DurabilityPolicy.VOLATILE)
+
+#: A node on a real vehicle (the controller with ``trigger: timer``) reads sensors best
+#: effort, the newest 10: a best-effort reader matches both a driver's best-effort
+#: (``SensorDataQoS``) and reliable writers, and a lost sample is simply skipped instead of
+#: holding the later ones back until a reliable repair. A reliable reader would not match a
+#: best-effort driver at all.
+QOS_VEHICLE_IN = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10, reliability=ReliabilityPolicy.BEST_EFFORT,
+                            durability=DurabilityPolicy.VOLATILE)
+#: ... and publishes commands reliable, the newest 10 (rclpy's default profile): any reader
+#: matches, and a reader that stops acknowledging never blocks the control loop.
+QOS_VEHICLE_OUT = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=10, reliability=ReliabilityPolicy.RELIABLE,
+                             durability=DurabilityPolicy.VOLATILE)
 
 
 class ParamError(ValueError):

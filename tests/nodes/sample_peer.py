@@ -24,6 +24,7 @@ from auv_stab_msgs.msg import ControllerState, FinRateCommand
 from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
 from rclpy.executors import SingleThreadedExecutor
+from rclpy.qos import QoSProfile
 from sensor_msgs.msg import Imu, JointState
 
 __all__ = ['ImuInjector', 'CommandPeer']
@@ -59,13 +60,14 @@ class ImuInjector(_Peer):
     the commands in arrival order.
     """
 
-    def __init__(self) -> None:
+    def __init__(self, sensor_qos: QoSProfile = QOS_LOCKSTEP) -> None:
+        """``sensor_qos``: of the samples it publishes (a driver's sensor QoS, e.g. best effort)."""
         super().__init__('imu_injector')
         node = self.node
-        self.pub_imu = node.create_publisher(Imu, TOPICS['imu'], QOS_LOCKSTEP)
-        self.pub_fins = node.create_publisher(JointState, TOPICS['fins_state'], QOS_LOCKSTEP)
-        self.pub_odom = node.create_publisher(Odometry, TOPICS['odom'], QOS_LOCKSTEP)
-        self.pub_wrench = node.create_publisher(WrenchStamped, TOPICS['wrench'], QOS_LOCKSTEP)
+        self.pub_imu = node.create_publisher(Imu, TOPICS['imu'], sensor_qos)
+        self.pub_fins = node.create_publisher(JointState, TOPICS['fins_state'], sensor_qos)
+        self.pub_odom = node.create_publisher(Odometry, TOPICS['odom'], sensor_qos)
+        self.pub_wrench = node.create_publisher(WrenchStamped, TOPICS['wrench'], sensor_qos)
         self.cmds: dict[int, list[float]] = {}
         self.states: dict[int, tuple[bool, int]] = {}
         self.order: list[int] = []
