@@ -16,7 +16,10 @@ Roles (``python bench/dds_micro.py ROLE [options]``; each prints one JSON line o
               ``--variant``: ``graph`` (as the graph: 4 + 2 + 2 messages, recorder on all 8,
               sim-time ``/clock`` readers in the wave node, controller and recorder),
               ``norec`` (no recorder), ``noclock`` (no sim-time /clock readers in the nodes),
-              ``min`` (one message each way per responder, no recorder, no /clock).
+              ``min`` (one message each way per responder, no recorder, no /clock),
+              ``now`` (the graph as it is now: raw CDR takes, no sim-time /clock readers,
+              the controller also reads odometry, the recorder on all 8 topics woken once
+              per 5 ms batch).
 
 Responders stop on SIGINT/SIGTERM and then print their CPU figures.
 
@@ -282,7 +285,7 @@ TOPIC = {'clock': ('/clock', 'Clock'), 'imu': ('/auv/imu', 'Imu'), 'odom': ('/au
          'controller_state': ('/controller/state', 'ControllerState')}
 
 
-VARIANTS = ('graph', 'norec', 'noclock', 'min')
+VARIANTS = ('graph', 'norec', 'noclock', 'min', 'now')
 
 
 def variant_topics(variant: str) -> dict:
@@ -290,6 +293,10 @@ def variant_topics(variant: str) -> dict:
     if variant == 'min':  # one state message out, one reply from each responder
         return {'plant': ['odom'], 'waves': ['wrench'], 'ctrl': ['fins_cmd'], 'ctrl_in': ['odom'],
                 'waves_in': ['odom'], 'rec': [], 'sim_time': False}
+    if variant == 'now':  # runner.node_parameters today (FULL terms: the controller reads odometry)
+        return {'plant': ['odom', 'imu', 'fins_state', 'clock'], 'waves': ['wrench', 'elevation'],
+                'ctrl': ['fins_cmd', 'controller_state'], 'ctrl_in': ['imu', 'fins_state', 'odom', 'wrench'],
+                'waves_in': ['odom'], 'rec': list(TOPIC), 'sim_time': False}
     return {'plant': ['odom', 'imu', 'fins_state', 'clock'], 'waves': ['wrench', 'elevation'],
             'ctrl': ['fins_cmd', 'controller_state'], 'ctrl_in': ['imu', 'fins_state', 'wrench'],
             'waves_in': ['odom'], 'rec': [] if variant == 'norec' else list(TOPIC),
@@ -316,6 +323,24 @@ RAW = os.environ.get('BENCH_RAW') == '1'
 REC_BATCH_S = float(os.environ.get('BENCH_REC_BATCH_MS', '0')) / 1e3
 
 
+RAW_PUB = False  # variant ``now``: publish serialized bytes with the stamp patched in (as the nodes do)
+
+
+def _maybe_raw(msg):
+    """The message, or (RAW_PUB) its CDR bytes as a bytearray to patch the stamp into."""
+    if not RAW_PUB:
+        return msg
+    from rclpy.serialization import serialize_message
+    return bytearray(serialize_message(msg))
+
+
+def _publish_raw(pub, buf: bytearray, t_ns: int) -> None:
+    # every skeleton type starts with its stamp (header.stamp, or Clock.clock) after the
+    # 4-byte encapsulation header
+    _struct.pack_into('<iI', buf, 4, *divmod(t_ns, 1_000_000_000))
+    pub.publish(bytes(buf))
+
+
 def _stamp(m) -> int:
     if RAW:
         sec, nsec = _struct.unpack_from('<iI', m, 4)
@@ -333,7 +358,7 @@ def role_sk_plant(args) -> dict:
     types = message_types()
     node = Node('sk_plant')  # the clock's source: no /clock subscription of its own (as the plant node)
     pubs = _pubs(node, v['plant'])
-    msgs = {k: filled(TOPIC[k][1], types[TOPIC[k][1]]) for k in v['plant']}
+    msgs = {k: _maybe_raw(filled(TOPIC[k][1], types[TOPIC[k][1]])) for k in v['plant']}
     held: dict[str, set[int]] = {'fins_cmd': set(), 'wrench': set()}
 
     def box(key):
@@ -352,6 +377,9 @@ def role_sk_plant(args) -> dict:
         t0 = time.perf_counter_ns()
         for key in v['plant']:
             m = msgs[key]
+            if RAW_PUB:
+                _publish_raw(pubs[key], m, t_ns)
+                continue
             ns_to_stamp(t_ns, m.clock if key == 'clock' else m.header.stamp)
             pubs[key].publish(m)
         while t_ns not in held['fins_cmd'] or t_ns not in held['wrench']:
@@ -381,7 +409,7 @@ def role_sk_responder(args, who: str) -> dict:
     outs = v['waves' if who == 'waves' else 'ctrl']
     ins = v['waves_in' if who == 'waves' else 'ctrl_in']
     pubs = _pubs(node, outs)
-    msgs = {k: filled(TOPIC[k][1], types[TOPIC[k][1]]) for k in outs}
+    msgs = {k: _maybe_raw(filled(TOPIC[k][1], types[TOPIC[k][1]])) for k in outs}
     trigger = [k for k in ins if k != 'wrench']  # the controller's feedforward wrench is t_{k-1}
     held: dict[str, set[int]] = {k: set() for k in ins}
     count = [0]
@@ -392,6 +420,9 @@ def role_sk_responder(args, who: str) -> dict:
                 held[k].discard(t_ns)
             for key in outs:
                 m = msgs[key]
+                if RAW_PUB:
+                    _publish_raw(pubs[key], m, t_ns)
+                    continue
                 ns_to_stamp(t_ns, m.header.stamp)
                 pubs[key].publish(m)
             count[0] += 1
@@ -455,6 +486,9 @@ def main() -> int:
     ap.add_argument('--steps', type=int, default=10000)
     ap.add_argument('--variant', default='graph', choices=list(VARIANTS))
     args = ap.parse_args()
+    if args.variant == 'now':  # the nodes' raw takes and the recorder's 5 ms batches
+        global RAW, RAW_PUB, REC_BATCH_S
+        RAW, RAW_PUB, REC_BATCH_S = True, True, 0.005
     use_bench_dds_profile()  # the nodes' DDS profile (auv_plant.dds_profile)
     rclpy.init(signal_handler_options=SignalHandlerOptions.NO)
     signal.signal(signal.SIGINT, _on_signal)

@@ -724,7 +724,7 @@ def main(argv: list[str] | None = None) -> int:
     steps = [('waves', lambda: bench_waves(repeats + 2, 5000 if quick else 20000, brute=True)),
              ('engine', lambda: bench_engine(repeats, 5.0 if quick else 10.0)),
              ('dds', lambda: bench_dds(repeats, 1000 if quick else 3000, 300 if quick else 1000)),
-             ('skeleton', lambda: bench_skeleton(['graph', 'noclock', 'norec', 'min'],
+             ('skeleton', lambda: bench_skeleton(['graph', 'noclock', 'norec', 'min', 'now'],
                                                  1 if quick else repeats, 2000 if quick else 5000)),
              ('graph', lambda: bench_graph([1000.0, 100.0], duration, repeats, work)),
              ('profile', lambda: bench_profile([1000.0, 100.0], {1000.0: 5.0 if quick else 10.0,
