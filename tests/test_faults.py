@@ -22,6 +22,7 @@ import yaml
 from auv_stab_msgs.msg import ControllerState
 from rostest_utils import wait_for
 
+from auv_plant.cdr import stamp_ns as cdr_stamp_ns
 from auv_sil.bag import BagReader
 from auv_sil.bagdata import read_attitude
 from auv_sil.runner import GraphOptions, run_graph
@@ -349,6 +350,8 @@ def test_killed_controller_fails_the_run_quickly_and_the_bag_reads(tmp_path):
     assert att.t[0] == 0.0 and all(b > a for a, b in zip(att.t, att.t[1:]))
     assert sim_at_kill - 0.01 <= att.t[-1] < s.duration_s, (sim_at_kill, att.t[-1])
     assert _finite(att.phi) and _finite(att.theta)
+    # the plant's and the wave node's streams are whole up to the stop; the dead controller's end early
+    assert _assert_nothing_missing(bag, dead=('/auv/fins/cmd', '/controller/state')) >= 500
 
 
 def _bag_counts_match_metadata(bag: pathlib.Path) -> dict[str, int]:
@@ -362,6 +365,33 @@ def _bag_counts_match_metadata(bag: pathlib.Path) -> dict[str, int]:
     assert counted == declared
     assert meta['message_count'] == sum(counted.values())
     return counted
+
+
+PLANT_TOPICS = ('/clock', '/auv/imu', '/auv/odom', '/auv/fins/state')
+REPLY_TOPICS = ('/waves/wrench', '/waves/elevation', '/auv/fins/cmd', '/controller/state')
+
+
+def _assert_nothing_missing(bag: pathlib.Path, tc_ns: int = 1_000_000, *, dead: tuple[str, ...] = ()) -> int:
+    """No message of a stopped run is missing from its bag: every topic holds the steps
+    t = 0, Tc, 2 Tc, ... without a gap (log time = stamp, in order), the plant's four topics
+    the same N steps, and each reply topic N or N - 1 (the last state may be unanswered when
+    the stop comes), except the topics of a node in ``dead``, which end early. Returns N."""
+    stamps: dict[str, list[int]] = {}
+    for m in BagReader(bag).messages():
+        assert m.log_time_ns == cdr_stamp_ns(m.data), (m.topic, m.log_time_ns)
+        stamps.setdefault(m.topic, []).append(m.log_time_ns)
+    for topic, ts in stamps.items():
+        gaps = [(a, b) for a, b in zip(ts, ts[1:]) if b - a != tc_ns]
+        assert ts[0] == 0 and not gaps, f'{topic}: {len(ts)} messages, first at {ts[0]} ns, gaps {gaps[:3]}'
+    n = len(stamps['/clock'])
+    assert {t: len(stamps.get(t, [])) for t in PLANT_TOPICS} == dict.fromkeys(PLANT_TOPICS, n)
+    for topic in REPLY_TOPICS:
+        have = len(stamps.get(topic, []))
+        if any(topic.startswith(d) for d in dead):
+            assert have <= n, (topic, have, n)
+        else:
+            assert n - 1 <= have <= n, f'{topic}: {have} messages for {n} plant steps'
+    return n
 
 
 def _start_sil_run(out: pathlib.Path, name: str, duration_s: float) -> subprocess.Popen:
@@ -413,6 +443,7 @@ def test_signal_to_sil_run_leaves_no_child_and_a_finalised_bag(tmp_path, sig, ag
     assert not processes_mentioning(str(out)), 'a process of the run is still alive'
     counts = _bag_counts_match_metadata(out / 'sig')
     assert 1000 <= counts['/clock'] <= 4001, counts
+    _assert_nothing_missing(out / 'sig')
 
 
 def test_sigkill_of_sil_run_stops_every_node_and_the_bag_reads(tmp_path):
@@ -437,3 +468,4 @@ def test_sigkill_of_sil_run_stops_every_node_and_the_bag_reads(tmp_path):
     assert not processes_mentioning(str(out)), 'a process of the run is still alive'
     counts = _bag_counts_match_metadata(out / 'killed')
     assert counts['/clock'] >= 1000, counts  # at least the first simulated second is in the bag
+    _assert_nothing_missing(out / 'killed')
