@@ -15,7 +15,6 @@ from __future__ import annotations
 
 import math
 import signal
-import time
 
 from auv_controller.controller import IntegratedController
 from auv_controller.params import ControllerParams, ControlMode, Disturbance, ModelTerms
@@ -107,17 +106,8 @@ def _missing_then_present(ros_env, extra_args, publish_extra, *, matched, fault,
         assert ctrl.poll() is None, 'controller exited at start-up'
         for present in (False, True):
             starts.append(peer.now_ns())
-            end = time.monotonic() + 1.5
-            next_pub = 0.0
-            while time.monotonic() < end:
-                if time.monotonic() >= next_pub:
-                    next_pub = time.monotonic() + 0.01
-                    now = peer.now_ns()
-                    peer.publish_imu(now, phi=0.05)
-                    peer.publish_fins(now, [0.2, 0.2, -0.2, -0.2], [0.0] * 4)
-                    if present:
-                        publish_extra(peer, now)
-                peer.spin(max(0.0, min(0.01, next_pub - time.monotonic())))
+            peer.stream(1.5, phi=0.05, alpha=[0.2, 0.2, -0.2, -0.2],
+                        extra=(lambda now: publish_extra(peer, now)) if present else None)
         starts.append(peer.now_ns())
     finally:
         if ctrl.poll() is None:

@@ -9,7 +9,6 @@ best-effort inputs (which match best-effort and reliable writers) and reliable c
 from __future__ import annotations
 
 import signal
-import time
 
 from auv_stab_msgs.msg import ControllerState
 from rclpy.qos import qos_profile_sensor_data
@@ -33,15 +32,7 @@ def _drive(ros_env, extra: list[str], seconds: float = 1.5):
         assert ctrl.poll() is None, 'controller exited at start-up'
         peer.spin(0.5)  # and the controller has seen our writers
         t0 = peer.now_ns()
-        end = time.monotonic() + seconds
-        next_pub = 0.0
-        while time.monotonic() < end:
-            if time.monotonic() >= next_pub:
-                next_pub = time.monotonic() + 0.01
-                now = peer.now_ns()
-                peer.publish_imu(now, phi=0.05)
-                peer.publish_fins(now, [0.0] * 4, [0.0] * 4)
-            peer.spin(max(0.0, min(0.01, next_pub - time.monotonic())))
+        peer.stream(seconds, phi=0.05, alpha=[0.0] * 4)
         readers = peer.pub_imu.get_subscription_count(), peer.pub_fins.get_subscription_count()
     finally:
         if ctrl.poll() is None:

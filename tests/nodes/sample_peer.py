@@ -15,6 +15,7 @@ REP-103 (ENU world, FLU body); the helpers take the controller's FRD angles and 
 from __future__ import annotations
 
 import math
+import time
 from collections.abc import Callable, Sequence
 
 import rclpy
@@ -129,6 +130,23 @@ class ImuInjector(_Peer):
         x, y, z, k, mm, n = (float(v) for v in wrench)
         f.x, f.y, f.z, m.x, m.y, m.z = x, -y, -z, k, -mm, -n  # FRD -> FLU
         self.pub_wrench.publish(msg)
+
+    def stream(self, seconds: float, *, phi: float, alpha: Sequence[float],
+               extra: Callable[[int], None] | None = None, period_s: float = 0.01) -> None:
+        """A driver on wall time: an IMU sample (roll ``phi``) and a fin state (angles
+        ``alpha``, rates 0) every ``period_s`` for ``seconds``, stamped with the node clock,
+        plus ``extra(now_ns)`` each time; callbacks are served in between."""
+        end = time.monotonic() + seconds
+        next_pub = 0.0
+        while time.monotonic() < end:
+            if time.monotonic() >= next_pub:
+                next_pub = time.monotonic() + period_s
+                now = self.now_ns()
+                self.publish_imu(now, phi=phi)
+                self.publish_fins(now, alpha, [0.0] * 4)
+                if extra is not None:
+                    extra(now)
+            self.spin(max(0.0, min(period_s, next_pub - time.monotonic())))
 
     def publish_fins(self, t_ns: int, alpha: Sequence[float], omega: Sequence[float], *,
                      fault: str | None = None) -> None:
