@@ -240,6 +240,9 @@ class LeanSpinner:
 
     def spin_once(self, timeout_sec: float) -> int:
         """Wait up to ``timeout_sec`` for messages; dispatch all that are ready; return how many."""
+        if not self._subs:  # nothing to wait on (rcl refuses an empty wait set)
+            time.sleep(max(timeout_sec, 0.0))
+            return 0
         ws = self._ws
         ws.clear_entities()
         for s in self._subs:

@@ -2,8 +2,17 @@
 
 Every message is stored as the raw CDR bytes it arrived as, with its sim-time stamp as
 log_time: the header stamp (``/clock``: its value), so the bag's time axis is the
-simulation's and two runs of the same seed give identical bags. Subscriptions are reliable
-and keep-all: a recorder that falls behind slows the lockstep down rather than losing data.
+simulation's and two runs of the same seed give identical bags.
+
+Parameter ``qos``:
+
+- ``lockstep`` (default, the SIL graph): every topic is subscribed at start, reliable and
+  keep-all: a recorder that falls behind slows the lockstep down rather than losing data.
+- ``adapt`` (a vehicle): a topic is subscribed once its first publisher appears, with the
+  reliability and durability that publisher offers, as ``ros2 bag record`` does, so a
+  driver's best-effort sensor topics (which a reliable reader never matches) are recorded
+  too; ``offered_qos_profiles`` in the bag are the publishers' own. Best-effort topics are
+  kept newest-1000 and can lose samples under load, as with ``ros2 bag record``.
 
 SIGINT / SIGTERM: stop taking new work, drain what DDS already delivered, close the bag
 (summary, footer, metadata.yaml). A killed recorder leaves a bag readable up to its last
@@ -21,6 +30,7 @@ from auv_plant.cdr import stamp_ns as cdr_stamp_ns
 from auv_plant.rosio import (QOS_LOCKSTEP, TOPIC_TYPES, LeanSpinner, ParamError, StampClock, declare,
                              declare_clock_source, run_node, stop_requested)
 from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from auv_sil.bag import BagError, BagWriter, QosProfile
 
@@ -53,6 +63,10 @@ class RecorderNode:
             node, 'batch_ms', 5.0, 'after a wake-up, wait this long and then take everything ready '
             '(one wake-up per batch instead of one per message; 0: take at once)', unit='ms',
             low=0.0, high=1000.0)
+        self.qos_mode = declare(node, 'qos', 'lockstep', 'lockstep: subscribe every topic at start, reliable '
+                                'keep-all (the SIL graph); adapt: subscribe each topic when its first publisher '
+                                'appears, with its reliability and durability (a vehicle, as ros2 bag record)',
+                                choices=['lockstep', 'adapt'])
         self.clock = StampClock(node, declare_clock_source(node))
         if not out:
             raise ParamError('parameter output is empty; allowed: a path for the new bag directory')
@@ -67,13 +81,63 @@ class RecorderNode:
             self.writer = BagWriter(pathlib.Path(out))
         except BagError as err:
             raise ParamError(f'parameter output = {out!r}: {err}') from err
-        qos = QosProfile.from_rclpy(QOS_LOCKSTEP)
+        self.classes = classes
         self.counts = dict.fromkeys(self.topics, 0)
-        for topic, type_name in self.topics.items():
-            self.writer.add_topic(topic, type_name, [qos])
-            node.create_subscription(classes[topic], topic, self._make_cb(topic), QOS_LOCKSTEP, raw=True)
+        self.waiting = dict(self.topics) if self.qos_mode == 'adapt' else {}  # topics without a publisher yet
+        self._wrong_type: set[str] = set()  # topics already reported (wrong type, unmatched QoS)
+        if self.qos_mode == 'lockstep':
+            qos = QosProfile.from_rclpy(QOS_LOCKSTEP)
+            for topic, type_name in self.topics.items():
+                self.writer.add_topic(topic, type_name, [qos])
+                node.create_subscription(classes[topic], topic, self._make_cb(topic), QOS_LOCKSTEP, raw=True)
         self.spinner = LeanSpinner(node)
         self.last_ns = 0
+        self._next_look = 0.0
+
+    def _check_unmatched(self) -> None:
+        """``qos: lockstep``: name (once per topic) a best-effort publisher, which the reliable
+        reader cannot match, so that its topic is not silently missing from the bag."""
+        if self.qos_mode != 'lockstep':
+            return
+        for topic in self.topics:
+            if topic in self._wrong_type:
+                continue
+            infos = self.node.get_publishers_info_by_topic(topic)
+            if any(i.qos_profile.reliability == ReliabilityPolicy.BEST_EFFORT for i in infos):
+                self._wrong_type.add(topic)
+                self.node.get_logger().error(
+                    f'{topic}: a publisher offers best effort, which this reliable reader (qos lockstep) '
+                    f'cannot match: its messages are not recorded; record a vehicle with qos:=adapt')
+
+    def _adopt(self) -> None:
+        """``qos: adapt``: subscribe each waiting topic whose publishers have appeared, reliable
+        (keep-all) only if every one of them is reliable, transient-local only if every one is."""
+        added = False
+        for topic, type_name in list(self.waiting.items()):
+            infos = self.node.get_publishers_info_by_topic(topic)
+            if not infos:
+                continue
+            types = {i.topic_type for i in infos}
+            if types != {type_name}:
+                if topic not in self._wrong_type:
+                    self._wrong_type.add(topic)
+                    self.node.get_logger().error(f'{topic} is published as {", ".join(sorted(types))}, not '
+                                                 f'{type_name}: not recorded (parameter topics)')
+                continue
+            offered = [i.qos_profile for i in infos]
+            reliable = all(q.reliability == ReliabilityPolicy.RELIABLE for q in offered)
+            latched = all(q.durability == DurabilityPolicy.TRANSIENT_LOCAL for q in offered)
+            qos = QoSProfile(history=HistoryPolicy.KEEP_ALL if reliable else HistoryPolicy.KEEP_LAST, depth=1000,
+                             reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
+                             durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE)
+            self.writer.add_topic(topic, type_name, [QosProfile.from_rclpy(q) for q in offered])
+            self.node.create_subscription(self.classes[topic], topic, self._make_cb(topic), qos, raw=True)
+            del self.waiting[topic]
+            added = True
+            self.node.get_logger().info(f'recording {topic} ({"reliable" if reliable else "best effort"}, '
+                                        f'as its {len(infos)} publisher(s) offer)')
+        if added:
+            self.spinner.refresh()
 
     def _make_cb(self, topic: str):
         write = self.writer.write
@@ -96,6 +160,13 @@ class RecorderNode:
         try:
             batch = self.batch_s
             while not stop_requested():
+                if time.monotonic() >= self._next_look:
+                    if self.waiting:
+                        self._next_look = time.monotonic() + 0.1
+                        self._adopt()
+                    else:
+                        self._next_look = time.monotonic() + 1.0
+                        self._check_unmatched()
                 if spin(0.1) and batch > 0.0:
                     # Keep-all histories hold what arrives meanwhile; one wake-up takes it all.
                     time.sleep(batch)

@@ -1,0 +1,83 @@
+"""``qos: adapt``: the recorder takes each topic with its publishers' QoS, as ``ros2 bag
+record`` does, so a vehicle's best-effort sensor topics are recorded (a reliable reader, the
+SIL graph's ``qos: lockstep``, never matches them)."""
+from __future__ import annotations
+
+import signal
+import time
+
+import rclpy
+import yaml
+from auv_plant.rosio import QOS_LOCKSTEP, ns_to_stamp
+from rclpy.qos import qos_profile_sensor_data
+from rostest_utils import wait_for
+from sensor_msgs.msg import Imu, JointState
+
+from auv_sil.bag import BagReader
+from nodes.procs import finish, start_node
+
+N = 40
+
+
+def _record(ros_env, tmp_path, mode: str):
+    """A best-effort /auv/imu and a reliable /auv/fins/state, N messages each, recorded with
+    ``qos: mode``; returns (bag dir, {topic: stamps}, recorder stderr, matched readers)."""
+    bag = tmp_path / f'bag_{mode}'
+    rec = start_node('auv_sil', 'recorder_node', ['-p', f'output:={bag}', '-p', f'qos:={mode}',
+                                                  '-p', 'use_sim_time:=false',
+                                                  '-p', 'topics:=[/auv/imu=sensor_msgs/msg/Imu,'
+                                                  '/auv/fins/state=sensor_msgs/msg/JointState]'], ros_env)
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx)
+    try:
+        node = rclpy.create_node('driver', context=ctx)
+        imu = node.create_publisher(Imu, '/auv/imu', qos_profile_sensor_data)
+        fins = node.create_publisher(JointState, '/auv/fins/state', QOS_LOCKSTEP)
+        if mode == 'adapt':
+            wait_for(lambda: (imu.get_subscription_count() >= 1 and fins.get_subscription_count() >= 1)
+                     or rec.poll() is not None, 30.0, what='the recorder to adopt both topics')
+        else:
+            wait_for(lambda: fins.get_subscription_count() >= 1 or rec.poll() is not None, 30.0,
+                     what='the recorder to subscribe')
+            time.sleep(1.5)  # it has seen the best-effort writer too (it looks once a second)
+        assert rec.poll() is None, 'recorder exited'
+        matched = imu.get_subscription_count(), fins.get_subscription_count()
+        for k in range(N):
+            for pub, msg in ((imu, Imu()), (fins, JointState())):
+                ns_to_stamp(1_000_000_000 + k * 10_000_000, msg.header.stamp)
+                pub.publish(msg)
+            time.sleep(0.01)
+        fins.wait_for_all_acked()
+        time.sleep(0.3)  # best effort: nothing to wait for but the delivery itself
+        node.destroy_node()
+    finally:
+        rclpy.try_shutdown(context=ctx)
+        if rec.poll() is None:
+            rec.send_signal(signal.SIGINT)
+    res = finish(rec, 20.0)
+    assert res.returncode == 0, res.stderr
+    stamps: dict[str, list[int]] = {}
+    for m in BagReader(bag).messages():
+        stamps.setdefault(m.topic, []).append(m.log_time_ns)
+    return bag, stamps, res.stderr, matched
+
+
+def test_adapt_records_a_best_effort_and_a_reliable_topic_with_their_offered_qos(ros_env, tmp_path):
+    bag, stamps, err, matched = _record(ros_env, tmp_path, 'adapt')
+    assert matched == (1, 1)
+    expected = [1_000_000_000 + k * 10_000_000 for k in range(N)]
+    assert stamps == {'/auv/imu': expected, '/auv/fins/state': expected}  # localhost: nothing dropped
+    meta = yaml.safe_load((bag / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
+    offered = {t['topic_metadata']['name']: t['topic_metadata']['offered_qos_profiles']
+               for t in meta['topics_with_message_count']}
+    assert [q['reliability'] for q in offered['/auv/imu']] == ['best_effort']
+    assert [q['reliability'] for q in offered['/auv/fins/state']] == ['reliable']
+    assert 'recording /auv/imu (best effort' in err and 'recording /auv/fins/state (reliable' in err, err
+
+
+def test_lockstep_qos_misses_the_best_effort_topic(ros_env, tmp_path):
+    """The control: the SIL default records only the reliable topic."""
+    _, stamps, err, matched = _record(ros_env, tmp_path, 'lockstep')
+    assert matched == (0, 1)
+    assert set(stamps) == {'/auv/fins/state'} and len(stamps['/auv/fins/state']) == N
+    assert '/auv/imu: a publisher offers best effort' in err and 'qos:=adapt' in err, err
