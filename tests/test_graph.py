@@ -29,6 +29,7 @@ def _run(tmp: pathlib.Path, name: str, **fields) -> tuple[Scenario, pathlib.Path
     s = Scenario.from_mapping({'duration_s': 10.0, 'transient_s': 1.0, **fields})
     run = run_graph(s, tmp / name, GraphOptions(startup_timeout_s=60.0, lockstep_timeout_s=20.0))
     assert run.status == 'ok', run.reason
+    assert run.missing == 0, 'the recorder says published samples are not in the bag'  # its CLOSED line
     return s, run.bag
 
 

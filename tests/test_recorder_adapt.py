@@ -81,3 +81,51 @@ def test_lockstep_qos_misses_the_best_effort_topic(ros_env, tmp_path):
     assert matched == (0, 1)
     assert set(stamps) == {'/auv/fins/state'} and len(stamps['/auv/fins/state']) == N
     assert '/auv/imu: a publisher offers best effort' in err and 'qos:=adapt' in err, err
+
+
+def test_the_recorder_names_samples_it_never_got(ros_env, tmp_path):
+    """A best-effort stream to a frozen recorder (SIGSTOP) loses samples for good; the
+    recorder counts them from the writer's sequence numbers and names them when it closes."""
+    import os
+    bag = tmp_path / 'lossy'
+    rec = start_node('auv_sil', 'recorder_node', ['-p', f'output:={bag}', '-p', 'qos:=adapt',
+                                                  '-p', 'use_sim_time:=false',
+                                                  '-p', 'topics:=[/auv/imu=sensor_msgs/msg/Imu]'], ros_env)
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx)
+    sent = 0
+    try:
+        node = rclpy.create_node('driver', context=ctx)
+        imu = node.create_publisher(Imu, '/auv/imu', qos_profile_sensor_data)
+        wait_for(lambda: imu.get_subscription_count() >= 1 or rec.poll() is not None, 30.0,
+                 what='the recorder to adopt /auv/imu')
+        msg = Imu()
+
+        def burst(n: int, pause: float) -> None:
+            nonlocal sent
+            for _ in range(n):
+                ns_to_stamp(sent * 1_000_000, msg.header.stamp)
+                imu.publish(msg)
+                sent += 1
+                time.sleep(pause)
+        burst(20, 0.005)
+        os.kill(rec.pid, signal.SIGSTOP)
+        try:
+            burst(5000, 0.0)  # far more than a best-effort reader's queues hold
+        finally:
+            os.kill(rec.pid, signal.SIGCONT)
+        time.sleep(0.5)
+        burst(20, 0.005)  # the span now covers the loss
+        time.sleep(0.5)
+        node.destroy_node()
+    finally:
+        rclpy.try_shutdown(context=ctx)
+        if rec.poll() is None:
+            rec.send_signal(signal.SIGINT)
+    res = finish(rec, 20.0)
+    assert res.returncode == 0, res.stderr
+    got = sum(1 for _ in BagReader(bag).messages())
+    closed = [ln for ln in res.stdout.splitlines() if ln.startswith('CLOSED')]
+    assert closed and closed[0].endswith(f'missing={sent - got}'), (closed, sent, got)
+    assert 0 < sent - got < 5000, (sent, got)
+    assert '/auv/imu: published samples not in the bag: ' in res.stderr, res.stderr

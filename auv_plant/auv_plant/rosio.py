@@ -223,8 +223,11 @@ class LeanSpinner:
     served (lockstep nodes need none); use a normal executor where they are.
     """
 
-    def __init__(self, node: Node) -> None:
+    def __init__(self, node: Node, *, with_info: bool = False) -> None:
+        """``with_info``: callbacks get ``(message, info)``, ``info`` being rmw's message info
+        (``source_timestamp``, ``publication_sequence_number``, ...), instead of the message."""
         self._node = node
+        self._with_info = with_info
         self._subs: list[Any] = []
         self._rebuild()
 
@@ -256,7 +259,10 @@ class LeanSpinner:
                 taken = handle.take_message(msg_type, raw)
                 if taken is None:
                     break
-                cb(taken[0])
+                if self._with_info:
+                    cb(taken[0], taken[1])
+                else:
+                    cb(taken[0])
                 n += 1
         return n
 

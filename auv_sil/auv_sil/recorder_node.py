@@ -15,7 +15,9 @@ Parameter ``qos``:
   kept newest-1000 and can lose samples under load, as with ``ros2 bag record``.
 
 SIGINT / SIGTERM: stop taking new work, drain what DDS already delivered, close the bag
-(summary, footer, metadata.yaml). A killed recorder leaves a bag readable up to its last
+(summary, footer, metadata.yaml), and say in the ``CLOSED`` line (``missing=N``, with one
+``ERROR`` line per topic) how many samples its writers published that are not in the bag,
+from their publication sequence numbers (``auv_sil.seq_ledger``). A killed recorder leaves a bag readable up to its last
 complete chunk (``auv_sil.bag``). Run alone:
 ``tools/ros2run auv_sil recorder_node --ros-args -p output:=bags/manual``.
 """
@@ -33,6 +35,7 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from auv_sil.bag import BagError, BagWriter, QosProfile
+from auv_sil.seq_ledger import SequenceLedger
 
 __all__ = ['RecorderNode', 'message_class', 'cdr_stamp_ns', 'main']
 
@@ -83,6 +86,7 @@ class RecorderNode:
             raise ParamError(f'parameter output = {out!r}: {err}') from err
         self.classes = classes
         self.counts = dict.fromkeys(self.topics, 0)
+        self.ledger = SequenceLedger()  # publication sequence numbers taken, per topic
         self.waiting = dict(self.topics) if self.qos_mode == 'adapt' else {}  # topics without a publisher yet
         self._wrong_type: set[str] = set()  # topics already reported (wrong type, unmatched QoS)
         if self.qos_mode == 'lockstep':
@@ -90,7 +94,7 @@ class RecorderNode:
             for topic, type_name in self.topics.items():
                 self.writer.add_topic(topic, type_name, [qos])
                 node.create_subscription(classes[topic], topic, self._make_cb(topic), QOS_LOCKSTEP, raw=True)
-        self.spinner = LeanSpinner(node)
+        self.spinner = LeanSpinner(node, with_info=True)
         self.last_ns = 0
         self._next_look = 0.0
 
@@ -143,11 +147,13 @@ class RecorderNode:
         write = self.writer.write
         counts = self.counts
         set_clock = self.clock.set if topic == '/clock' else None  # clock_source stamps: /clock's own data
+        note = self.ledger.add
 
-        def cb(data: bytes) -> None:
+        def cb(data: bytes, info: dict) -> None:
             t = cdr_stamp_ns(data)
             write(topic, data, t, t)
             counts[topic] += 1
+            note(topic, info.get('publication_sequence_number'))
             if t > self.last_ns:
                 self.last_ns = t
             if set_clock is not None:
@@ -179,7 +185,15 @@ class RecorderNode:
         finally:
             self.writer.close()
         total = sum(self.counts.values())
-        print(f'CLOSED recorder messages={total} last_stamp_s={self.last_ns * 1e-9:.3f}', flush=True)
+        # lockstep: every writer waited for this reader before its first sample, so the
+        # samples before the first one taken count too; adapt: a late subscription misses
+        # the first ones by design (volatile), only the gaps count
+        before = self.qos_mode == 'lockstep'
+        missing = self.ledger.missing(count_before_first=before)
+        for topic in missing:
+            self.node.get_logger().error(self.ledger.describe(topic, count_before_first=before))
+        print(f'CLOSED recorder messages={total} last_stamp_s={self.last_ns * 1e-9:.3f} '
+              f'missing={sum(missing.values())}', flush=True)
         return 0
 
 

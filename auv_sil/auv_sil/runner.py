@@ -117,6 +117,8 @@ class GraphRun:
     row: ResultRow | None = None
     cpu_s: dict[str, float] = field(default_factory=dict)  # CPU time (user + system) per node, s
     noticed_at: float | None = None  # time.monotonic() when the runner noticed the failure (None: ok)
+    #: published samples the recorder knows are not in the bag (its CLOSED line; None: no such line)
+    missing: int | None = None
 
 
 # ---------------------------------------------------------------------- configuration
@@ -350,13 +352,17 @@ def run_graph(s: Scenario, bag_dir: pathlib.Path, options: GraphOptions | None =
     for role, values in params.items():
         (side / f'{role}.yaml').write_text(yaml.safe_dump({'/**': {'ros__parameters': values}}, sort_keys=True))
 
-    state = {'sim': 0.0, 'wall': 0.0, 'rtf': 0.0, 'ready': False, 'done': False, 'closed': False}
+    state = {'sim': 0.0, 'wall': 0.0, 'rtf': 0.0, 'ready': False, 'done': False, 'closed': False,
+             'missing': None}
 
     def on_line(role: str, text: str) -> None:
         if role == 'recorder' and text.startswith('READY'):
             state['ready'] = True
         elif role == 'recorder' and text.startswith('CLOSED'):
             state['closed'] = True
+            fields = dict(kv.split('=', 1) for kv in text.split()[1:] if '=' in kv)
+            if fields.get('missing', '').isdigit():
+                state['missing'] = int(fields['missing'])
         elif role == 'plant' and (text.startswith('PROGRESS') or text.startswith('DONE')):
             fields = dict(kv.split('=', 1) for kv in text.split()[1:] if '=' in kv)
             state['sim'], state['wall'], state['rtf'] = (float(fields.get(k, 0.0)) for k in ('sim_s', 'wall_s', 'rtf'))
@@ -440,13 +446,16 @@ def run_graph(s: Scenario, bag_dir: pathlib.Path, options: GraphOptions | None =
                             status, reason = 'failed', f'{role} node exited with {rc} while stopping'
                 if 'recorder' in children:
                     children['recorder'].stop(signal.SIGINT, timeout=30.0)
+                if status == 'ok' and state['missing']:
+                    status, reason = 'failed', (f'the bag lacks {state["missing"]} published samples '
+                                                f'(named in {side / "recorder.log"})')
     finally:
         for sig, handler in old.items():
             signal.signal(sig, handler)
     wall = time.monotonic() - t0
     run = GraphRun(scenario=s, bag=bag_dir, status=status, reason=reason, wall_s=wall, sim_s=state['sim'],
                    rtf=state['rtf'], exit_codes={r: c.proc.returncode for r, c in children.items()},
-                   noticed_at=noticed[0] if noticed else None, cpu_s=cpu)
+                   noticed_at=noticed[0] if noticed else None, cpu_s=cpu, missing=state['missing'])
     if interrupted:
         raise KeyboardInterrupt(reason)
     return run
