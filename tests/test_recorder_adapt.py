@@ -3,6 +3,8 @@ record`` does, so a vehicle's best-effort sensor topics are recorded (a reliable
 SIL graph's ``qos: lockstep``, never matches them)."""
 from __future__ import annotations
 
+import contextlib
+import os
 import signal
 import time
 
@@ -19,18 +21,32 @@ from nodes.procs import finish, start_node
 N = 40
 
 
+@contextlib.contextmanager
+def _recorder_and_driver(ros_env, bag, mode: str, topics: str):
+    """A recorder process (``qos: mode``, ``topics``) and an in-test driver node; on exit the
+    driver is gone and the recorder stopped with SIGINT; ``out['res']`` is how it finished."""
+    rec = start_node('auv_sil', 'recorder_node', ['-p', f'output:={bag}', '-p', f'qos:={mode}',
+                                                  '-p', 'use_sim_time:=false', '-p', f'topics:={topics}'], ros_env)
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx)
+    out: dict = {}
+    try:
+        node = rclpy.create_node('driver', context=ctx)
+        yield rec, node, out
+        node.destroy_node()
+    finally:
+        rclpy.try_shutdown(context=ctx)
+        if rec.poll() is None:
+            rec.send_signal(signal.SIGINT)
+        out['res'] = finish(rec, 20.0)
+
+
 def _record(ros_env, tmp_path, mode: str):
     """A best-effort /auv/imu and a reliable /auv/fins/state, N messages each, recorded with
     ``qos: mode``; returns (bag dir, {topic: stamps}, recorder stderr, matched readers)."""
     bag = tmp_path / f'bag_{mode}'
-    rec = start_node('auv_sil', 'recorder_node', ['-p', f'output:={bag}', '-p', f'qos:={mode}',
-                                                  '-p', 'use_sim_time:=false',
-                                                  '-p', 'topics:=[/auv/imu=sensor_msgs/msg/Imu,'
-                                                  '/auv/fins/state=sensor_msgs/msg/JointState]'], ros_env)
-    ctx = rclpy.Context()
-    rclpy.init(context=ctx)
-    try:
-        node = rclpy.create_node('driver', context=ctx)
+    with _recorder_and_driver(ros_env, bag, mode, '[/auv/imu=sensor_msgs/msg/Imu,'
+                              '/auv/fins/state=sensor_msgs/msg/JointState]') as (rec, node, out):
         imu = node.create_publisher(Imu, '/auv/imu', qos_profile_sensor_data)
         fins = node.create_publisher(JointState, '/auv/fins/state', QOS_LOCKSTEP)
         if mode == 'adapt':
@@ -49,12 +65,7 @@ def _record(ros_env, tmp_path, mode: str):
             time.sleep(0.01)
         fins.wait_for_all_acked()
         time.sleep(0.3)  # best effort: nothing to wait for but the delivery itself
-        node.destroy_node()
-    finally:
-        rclpy.try_shutdown(context=ctx)
-        if rec.poll() is None:
-            rec.send_signal(signal.SIGINT)
-    res = finish(rec, 20.0)
+    res = out['res']
     assert res.returncode == 0, res.stderr
     stamps: dict[str, list[int]] = {}
     for m in BagReader(bag).messages():
@@ -86,16 +97,9 @@ def test_lockstep_qos_misses_the_best_effort_topic(ros_env, tmp_path):
 def test_the_recorder_names_samples_it_never_got(ros_env, tmp_path):
     """A best-effort stream to a frozen recorder (SIGSTOP) loses samples for good; the
     recorder counts them from the writer's sequence numbers and names them when it closes."""
-    import os
     bag = tmp_path / 'lossy'
-    rec = start_node('auv_sil', 'recorder_node', ['-p', f'output:={bag}', '-p', 'qos:=adapt',
-                                                  '-p', 'use_sim_time:=false',
-                                                  '-p', 'topics:=[/auv/imu=sensor_msgs/msg/Imu]'], ros_env)
-    ctx = rclpy.Context()
-    rclpy.init(context=ctx)
     sent = 0
-    try:
-        node = rclpy.create_node('driver', context=ctx)
+    with _recorder_and_driver(ros_env, bag, 'adapt', '[/auv/imu=sensor_msgs/msg/Imu]') as (rec, node, out):
         imu = node.create_publisher(Imu, '/auv/imu', qos_profile_sensor_data)
         wait_for(lambda: imu.get_subscription_count() >= 1 or rec.poll() is not None, 30.0,
                  what='the recorder to adopt /auv/imu')
@@ -117,12 +121,7 @@ def test_the_recorder_names_samples_it_never_got(ros_env, tmp_path):
         time.sleep(0.5)
         burst(20, 0.005)  # the span now covers the loss
         time.sleep(0.5)
-        node.destroy_node()
-    finally:
-        rclpy.try_shutdown(context=ctx)
-        if rec.poll() is None:
-            rec.send_signal(signal.SIGINT)
-    res = finish(rec, 20.0)
+    res = out['res']
     assert res.returncode == 0, res.stderr
     got = sum(1 for _ in BagReader(bag).messages())
     closed = [ln for ln in res.stdout.splitlines() if ln.startswith('CLOSED')]
