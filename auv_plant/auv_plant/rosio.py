@@ -6,6 +6,7 @@ cores never import it.
 """
 from __future__ import annotations
 
+import faulthandler
 import math
 import os
 import signal
@@ -323,6 +324,10 @@ class NodeExit:
 #: Set by SIGINT / SIGTERM in a node started by :func:`run_node`; the nodes' loops end on it.
 STOP = threading.Event()
 
+#: A node that has not exited this long after its stop signal prints every thread's stack
+#: to stderr (``faulthandler``; the runner's grace before SIGKILL is 10 s).
+STUCK_AFTER_STOP_S = 6.0
+
 
 def stop_requested() -> bool:
     """True once SIGINT or SIGTERM arrived (the node should finish its step and drain)."""
@@ -368,8 +373,14 @@ def run_node(factory: Callable[[], Any], args: Sequence[str] | None = None, *,
         print(f'ERROR: bad --ros-args: {str(err).splitlines()[0]}; allowed: -p NAME:=VALUE, --params-file FILE',
               file=sys.stderr, flush=True)
         return 2
+    def on_stop(*_args) -> None:
+        if not STOP.is_set():
+            # A node still alive this long after the stop signal (drain <= 2 s) is stuck: its
+            # log gets every thread's stack before the runner's 10 s grace ends in SIGKILL.
+            faulthandler.dump_traceback_later(STUCK_AFTER_STOP_S, exit=False)
+        STOP.set()
     for sig in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(sig, lambda *_: STOP.set())
+        signal.signal(sig, on_stop)
     app = None
     profile_dir = os.environ.get('AUV_SIL_PROFILE')  # benchmarks: cProfile each node's run()
     try:
