@@ -469,3 +469,35 @@ def test_sigkill_of_sil_run_stops_every_node_and_the_bag_reads(tmp_path):
     counts = _bag_counts_match_metadata(out / 'killed')
     assert counts['/clock'] >= 1000, counts  # at least the first simulated second is in the bag
     _assert_nothing_missing(out / 'killed')
+
+
+def test_bag_complete_needs_the_plant_done_every_topic_whole_and_nothing_missing():
+    from auv_sil.runner import _bag_complete
+    whole = {'done': True, 'steps': 100, 'missing': 0, 'counts': {'/clock': 101, '/auv/imu': 101}}
+    assert _bag_complete(whole) == 101
+    for change in ({'done': False}, {'steps': None}, {'missing': 1}, {'missing': None}, {'counts': None},
+                   {'counts': {'/clock': 101, '/auv/imu': 100}}):
+        assert _bag_complete({**whole, **change}) is None, change
+
+
+def test_a_responder_stuck_at_the_stop_of_a_whole_run_is_a_warning_not_a_failure(tmp_path):
+    """The wave node hangs once the plant is done (here: SIGSTOP, so it cannot handle the
+    runner's SIGINT); the runner kills it after its 10 s grace. The run's data are whole, so
+    the run is ok with a warning naming the node, and the bag reads with every step."""
+    s = Scenario(duration_s=1.0, transient_s=0.2)
+    bag = tmp_path / 'stuck'
+    frozen: list[int] = []
+
+    def on_progress(sim, wall, rtf):
+        if sim >= s.duration_s and not frozen:  # the plant's DONE line: every reply is in
+            for pid, cmd in children_of(os.getpid()).items():
+                if str(bag) in cmd and 'wave_node' in cmd:
+                    os.kill(pid, signal.SIGSTOP)
+                    frozen.append(pid)
+    run = run_graph(s, bag, GraphOptions(startup_timeout_s=60.0), progress=on_progress)
+    assert frozen, 'the wave node was not found'
+    assert run.status == 'ok', run.reason
+    assert run.reason.startswith('warning: waves node exited with -9 while stopping'), run.reason
+    assert 'the bag is complete: 1001 messages on every topic' in run.reason, run.reason
+    assert run.exit_codes['waves'] == -9 and run.missing == 0
+    assert _assert_nothing_missing(bag) == 1001

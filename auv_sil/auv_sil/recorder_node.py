@@ -192,8 +192,9 @@ class RecorderNode:
         missing = self.ledger.missing(count_before_first=before)
         for topic in missing:
             self.node.get_logger().error(self.ledger.describe(topic, count_before_first=before))
+        counts = ','.join(f'{t}:{n}' for t, n in self.counts.items())
         print(f'CLOSED recorder messages={total} last_stamp_s={self.last_ns * 1e-9:.3f} '
-              f'missing={sum(missing.values())}', flush=True)
+              f'missing={sum(missing.values())} counts={counts}', flush=True)
         return 0
 
 

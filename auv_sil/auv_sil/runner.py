@@ -248,6 +248,16 @@ def graph_env(domain: int, network: bool) -> dict[str, str]:
     return env
 
 
+def _bag_complete(state: dict) -> int | None:
+    """steps + 1 if the plant finished (``DONE steps=...``) and the recorder's ``CLOSED``
+    line says every recorded topic holds steps + 1 messages (t = 0 .. steps Tc) and none is
+    missing; else None."""
+    steps, counts = state.get('steps'), state.get('counts')
+    if not state.get('done') or steps is None or not counts or state.get('missing') != 0:
+        return None
+    return steps + 1 if all(n == steps + 1 for n in counts.values()) else None
+
+
 # ---------------------------------------------------------------------- supervision
 def _parent_death_signal():
     """A ``preexec_fn`` that asks Linux to send the child SIGTERM when the runner dies
@@ -353,7 +363,8 @@ def run_graph(s: Scenario, bag_dir: pathlib.Path, options: GraphOptions | None =
         (side / f'{role}.yaml').write_text(yaml.safe_dump({'/**': {'ros__parameters': values}}, sort_keys=True))
 
     state = {'sim': 0.0, 'wall': 0.0, 'rtf': 0.0, 'ready': False, 'done': False, 'closed': False,
-             'missing': None}
+             'missing': None, 'counts': None, 'steps': None}
+    stuck: list[str] = []  # responders killed at the stop after the plant finished
 
     def on_line(role: str, text: str) -> None:
         if role == 'recorder' and text.startswith('READY'):
@@ -363,12 +374,17 @@ def run_graph(s: Scenario, bag_dir: pathlib.Path, options: GraphOptions | None =
             fields = dict(kv.split('=', 1) for kv in text.split()[1:] if '=' in kv)
             if fields.get('missing', '').isdigit():
                 state['missing'] = int(fields['missing'])
+            with contextlib.suppress(ValueError):
+                state['counts'] = {t: int(n) for t, _, n in
+                                   (e.rpartition(':') for e in fields.get('counts', '').split(',') if e)}
         elif role == 'plant' and (text.startswith('PROGRESS') or text.startswith('DONE')):
             fields = dict(kv.split('=', 1) for kv in text.split()[1:] if '=' in kv)
             state['sim'], state['wall'], state['rtf'] = (float(fields.get(k, 0.0)) for k in ('sim_s', 'wall_s', 'rtf'))
             if 'cpu_s' in fields:
                 cpu['plant'] = float(fields['cpu_s'])
             state['done'] = text.startswith('DONE')
+            if state['done'] and fields.get('steps', '').isdigit():
+                state['steps'] = int(fields['steps'])
             if progress is not None:
                 progress(state['sim'], state['wall'], state['rtf'])
 
@@ -444,11 +460,20 @@ def run_graph(s: Scenario, bag_dir: pathlib.Path, options: GraphOptions | None =
                         rc = children[role].stop(signal.SIGINT, timeout=10.0)
                         if status == 'ok' and rc not in (0, None) and role != 'plant':
                             status, reason = 'failed', f'{role} node exited with {rc} while stopping'
+                            stuck.append(role)
                 if 'recorder' in children:
                     children['recorder'].stop(signal.SIGINT, timeout=30.0)
                 if status == 'ok' and state['missing']:
                     status, reason = 'failed', (f'the bag lacks {state["missing"]} published samples '
                                                 f'(named in {side / "recorder.log"})')
+                complete = _bag_complete(state)
+                if stuck and complete and len(stuck) == 1 and reason.startswith(f'{stuck[0]} node exited with'):
+                    # The run itself is whole: the plant finished, and the recorder closed the
+                    # bag with every topic's steps + 1 messages and nothing missing; only the
+                    # responder's exit hung (its stacks are in its log, rosio.STUCK_AFTER_STOP_S).
+                    status, reason = 'ok', (f'warning: {reason} (did not exit within 10 s of SIGINT; '
+                                            f'stacks in {side / (stuck[0] + ".log")}); the bag is complete: '
+                                            f'{complete} messages on every topic, none missing')
     finally:
         for sig, handler in old.items():
             signal.signal(sig, handler)
