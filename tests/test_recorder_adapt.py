@@ -125,7 +125,7 @@ def test_the_recorder_names_samples_it_never_got(ros_env, tmp_path):
     assert res.returncode == 0, res.stderr
     got = sum(1 for _ in BagReader(bag).messages())
     closed = [ln for ln in res.stdout.splitlines() if ln.startswith('CLOSED')]
-    fields = dict(kv.split('=', 1) for kv in closed[0].split()[1:]) if closed else {}
+    fields = dict(kv.split('=', 1) for kv in closed[0].split() if '=' in kv) if closed else {}
     assert fields.get('missing') == str(sent - got), (closed, sent, got)
     assert fields.get('counts') == f'/auv/imu:{got}', closed
     assert 0 < sent - got < 5000, (sent, got)
