@@ -334,11 +334,16 @@ def _maybe_raw(msg):
     return bytearray(serialize_message(msg))
 
 
-def _publish_raw(pub, buf: bytearray, t_ns: int) -> None:
-    # every skeleton type starts with its stamp (header.stamp, or Clock.clock) after the
-    # 4-byte encapsulation header
-    _struct.pack_into('<iI', buf, 4, *divmod(t_ns, 1_000_000_000))
-    pub.publish(bytes(buf))
+def _publish(pub, key: str, m, t_ns: int) -> None:
+    """Publish ``m`` stamped ``t_ns``: typed, or (RAW_PUB) its bytes with the stamp patched in;
+    every skeleton type starts with its stamp (header.stamp, or Clock.clock), after the
+    4-byte encapsulation header when serialized."""
+    if RAW_PUB:
+        _struct.pack_into('<iI', m, 4, *divmod(t_ns, 1_000_000_000))
+        pub.publish(bytes(m))
+    else:
+        ns_to_stamp(t_ns, m.clock if key == 'clock' else m.header.stamp)
+        pub.publish(m)
 
 
 def _stamp(m) -> int:
@@ -376,12 +381,7 @@ def role_sk_plant(args) -> dict:
         t_ns = k * tc_ns
         t0 = time.perf_counter_ns()
         for key in v['plant']:
-            m = msgs[key]
-            if RAW_PUB:
-                _publish_raw(pubs[key], m, t_ns)
-                continue
-            ns_to_stamp(t_ns, m.clock if key == 'clock' else m.header.stamp)
-            pubs[key].publish(m)
+            _publish(pubs[key], key, msgs[key], t_ns)
         while t_ns not in held['fins_cmd'] or t_ns not in held['wrench']:
             spinner.spin_once(1.0)
             if _stop[0]:
@@ -419,12 +419,7 @@ def role_sk_responder(args, who: str) -> dict:
             for k in trigger:
                 held[k].discard(t_ns)
             for key in outs:
-                m = msgs[key]
-                if RAW_PUB:
-                    _publish_raw(pubs[key], m, t_ns)
-                    continue
-                ns_to_stamp(t_ns, m.header.stamp)
-                pubs[key].publish(m)
+                _publish(pubs[key], key, msgs[key], t_ns)
             count[0] += 1
 
     def cb(key):

@@ -25,11 +25,10 @@ from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.time import Time
 
-from auv_plant.dds_profile import DDS_PROFILE, use_bench_dds_profile
+from auv_plant.dds_profile import use_bench_dds_profile
 
 __all__ = ['TOPICS', 'QOS_LOCKSTEP', 'QOS_VEHICLE_IN', 'QOS_VEHICLE_OUT', 'FIN_NAMES', 'ParamError', 'StartupError', 'declare', 'stamp_to_ns',
-           'ns_to_stamp', 'set_stamp', 'LeanSpinner', 'StampClock', 'declare_clock_source', 'parse_counts', 'wait_for_matches', 'run_node', 'STOP', 'stop_requested', 'drain_publishers',
-           'DDS_PROFILE', 'use_bench_dds_profile']
+           'ns_to_stamp', 'set_stamp', 'LeanSpinner', 'StampClock', 'declare_clock_source', 'parse_counts', 'wait_for_matches', 'run_node', 'STOP', 'stop_requested', 'drain_publishers']
 
 #: The topic contract (README, "Topics"). Values are the default names; every node lets
 #: them be remapped with the usual ``--ros-args -r old:=new``.

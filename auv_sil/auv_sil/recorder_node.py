@@ -24,6 +24,7 @@ complete chunk (``auv_sil.bag``). Run alone:
 from __future__ import annotations
 
 import importlib
+import math
 import pathlib
 import sys
 import time
@@ -85,10 +86,9 @@ class RecorderNode:
         except BagError as err:
             raise ParamError(f'parameter output = {out!r}: {err}') from err
         self.classes = classes
-        self.counts = dict.fromkeys(self.topics, 0)
         self.ledger = SequenceLedger()  # publication sequence numbers taken, per topic
         self.waiting = dict(self.topics) if self.qos_mode == 'adapt' else {}  # topics without a publisher yet
-        self._wrong_type: set[str] = set()  # topics already reported (wrong type, unmatched QoS)
+        self._reported: set[str] = set()  # topics already named in an ERROR line (wrong type, unmatched QoS)
         if self.qos_mode == 'lockstep':
             qos = QosProfile.from_rclpy(QOS_LOCKSTEP)
             for topic, type_name in self.topics.items():
@@ -101,14 +101,12 @@ class RecorderNode:
     def _check_unmatched(self) -> None:
         """``qos: lockstep``: name (once per topic) a best-effort publisher, which the reliable
         reader cannot match, so that its topic is not silently missing from the bag."""
-        if self.qos_mode != 'lockstep':
-            return
         for topic in self.topics:
-            if topic in self._wrong_type:
+            if topic in self._reported:
                 continue
             infos = self.node.get_publishers_info_by_topic(topic)
             if any(i.qos_profile.reliability == ReliabilityPolicy.BEST_EFFORT for i in infos):
-                self._wrong_type.add(topic)
+                self._reported.add(topic)
                 self.node.get_logger().error(
                     f'{topic}: a publisher offers best effort, which this reliable reader (qos lockstep) '
                     f'cannot match: its messages are not recorded; record a vehicle with qos:=adapt')
@@ -123,8 +121,8 @@ class RecorderNode:
                 continue
             types = {i.topic_type for i in infos}
             if types != {type_name}:
-                if topic not in self._wrong_type:
-                    self._wrong_type.add(topic)
+                if topic not in self._reported:
+                    self._reported.add(topic)
                     self.node.get_logger().error(f'{topic} is published as {", ".join(sorted(types))}, not '
                                                  f'{type_name}: not recorded (parameter topics)')
                 continue
@@ -145,14 +143,12 @@ class RecorderNode:
 
     def _make_cb(self, topic: str):
         write = self.writer.write
-        counts = self.counts
         set_clock = self.clock.set if topic == '/clock' else None  # clock_source stamps: /clock's own data
         note = self.ledger.add
 
         def cb(data: bytes, info: dict) -> None:
             t = cdr_stamp_ns(data)
             write(topic, data, t, t)
-            counts[topic] += 1
             note(topic, info.get('publication_sequence_number'))
             if t > self.last_ns:
                 self.last_ns = t
@@ -167,9 +163,14 @@ class RecorderNode:
             batch = self.batch_s
             while not stop_requested():
                 if time.monotonic() >= self._next_look:
-                    if self.waiting:
-                        self._next_look = time.monotonic() + 0.1
-                        self._adopt()
+                    # adapt: look for new publishers every 0.1 s until every topic has one;
+                    # lockstep: look for unmatchable publishers once a second
+                    if self.qos_mode == 'adapt':
+                        if self.waiting:
+                            self._next_look = time.monotonic() + 0.1
+                            self._adopt()
+                        else:
+                            self._next_look = math.inf
                     else:
                         self._next_look = time.monotonic() + 1.0
                         self._check_unmatched()
@@ -184,7 +185,8 @@ class RecorderNode:
                     quiet_until = time.monotonic() + self.drain_s
         finally:
             self.writer.close()
-        total = sum(self.counts.values())
+        written = self.writer.topic_counts()
+        total = sum(written.values())
         # lockstep: every writer waited for this reader before its first sample, so the
         # samples before the first one taken count too; adapt: a late subscription misses
         # the first ones by design (volatile), only the gaps count
@@ -192,7 +194,7 @@ class RecorderNode:
         missing = self.ledger.missing(count_before_first=before)
         for topic in missing:
             self.node.get_logger().error(self.ledger.describe(topic, count_before_first=before))
-        counts = ','.join(f'{t}:{n}' for t, n in self.counts.items())
+        counts = ','.join(f'{t}:{n}' for t, n in written.items())
         print(f'CLOSED recorder messages={total} last_stamp_s={self.last_ns * 1e-9:.3f} '
               f'missing={sum(missing.values())} counts={counts}', flush=True)
         return 0

@@ -248,6 +248,11 @@ def graph_env(domain: int, network: bool) -> dict[str, str]:
     return env
 
 
+def _line_fields(text: str) -> dict[str, str]:
+    """The ``key=value`` fields of a node's status line (``DONE steps=... rtf=...``)."""
+    return dict(kv.split('=', 1) for kv in text.split()[1:] if '=' in kv)
+
+
 def _bag_complete(state: dict) -> int | None:
     """steps + 1 if the plant finished (``DONE steps=...``) and the recorder's ``CLOSED``
     line says every recorded topic holds steps + 1 messages (t = 0 .. steps Tc) and none is
@@ -364,21 +369,21 @@ def run_graph(s: Scenario, bag_dir: pathlib.Path, options: GraphOptions | None =
 
     state = {'sim': 0.0, 'wall': 0.0, 'rtf': 0.0, 'ready': False, 'done': False, 'closed': False,
              'missing': None, 'counts': None, 'steps': None}
-    stuck: list[str] = []  # responders killed at the stop after the plant finished
+    stuck: list[str] = []  # the responder killed after the stop grace (at most one: status was ok)
 
     def on_line(role: str, text: str) -> None:
         if role == 'recorder' and text.startswith('READY'):
             state['ready'] = True
         elif role == 'recorder' and text.startswith('CLOSED'):
             state['closed'] = True
-            fields = dict(kv.split('=', 1) for kv in text.split()[1:] if '=' in kv)
+            fields = _line_fields(text)
             if fields.get('missing', '').isdigit():
                 state['missing'] = int(fields['missing'])
             with contextlib.suppress(ValueError):
                 state['counts'] = {t: int(n) for t, _, n in
                                    (e.rpartition(':') for e in fields.get('counts', '').split(',') if e)}
         elif role == 'plant' and (text.startswith('PROGRESS') or text.startswith('DONE')):
-            fields = dict(kv.split('=', 1) for kv in text.split()[1:] if '=' in kv)
+            fields = _line_fields(text)
             state['sim'], state['wall'], state['rtf'] = (float(fields.get(k, 0.0)) for k in ('sim_s', 'wall_s', 'rtf'))
             if 'cpu_s' in fields:
                 cpu['plant'] = float(fields['cpu_s'])
@@ -460,14 +465,15 @@ def run_graph(s: Scenario, bag_dir: pathlib.Path, options: GraphOptions | None =
                         rc = children[role].stop(signal.SIGINT, timeout=10.0)
                         if status == 'ok' and rc not in (0, None) and role != 'plant':
                             status, reason = 'failed', f'{role} node exited with {rc} while stopping'
-                            stuck.append(role)
+                            if rc == -signal.SIGKILL:  # it outlived the grace, not an error exit
+                                stuck.append(role)
                 if 'recorder' in children:
                     children['recorder'].stop(signal.SIGINT, timeout=30.0)
                 if status == 'ok' and state['missing']:
                     status, reason = 'failed', (f'the bag lacks {state["missing"]} published samples '
                                                 f'(named in {side / "recorder.log"})')
                 complete = _bag_complete(state)
-                if stuck and complete and len(stuck) == 1 and reason.startswith(f'{stuck[0]} node exited with'):
+                if stuck and complete:
                     # The run itself is whole: the plant finished, and the recorder closed the
                     # bag with every topic's steps + 1 messages and nothing missing; only the
                     # responder's exit hung (its stacks are in its log, rosio.STUCK_AFTER_STOP_S).

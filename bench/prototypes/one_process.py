@@ -74,5 +74,5 @@ with claim_domain(None) as dom:
     cpu = (c1.ru_utime + c1.ru_stime - c0.ru_utime - c0.ru_stime)
     print('RESULT', json.dumps({'rate': rate, 'dur': dur, 'rec': with_rec, 'wall_incl_match': wall, 'cpu_us_per_step': 1e6 * cpu / steps,
                                 'ctrl_steps': ctrl.steps, 'wave_replies': waves.replies, 'bag_bytes': size,
-                                'rec_counts': rec.counts if with_rec else None}))
+                                'rec_counts': rec.writer.topic_counts() if with_rec else None}))
     rclpy.try_shutdown()
