@@ -23,6 +23,7 @@ setup(
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
+            'graph_container = auv_sil.container:main',
             'recorder_node = auv_sil.recorder_node:main',
             'sil = auv_sil.cli:main',
             'wave_replay_node = auv_sil.wave_replay_node:main',

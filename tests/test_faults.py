@@ -394,35 +394,42 @@ def _assert_nothing_missing(bag: pathlib.Path, tc_ns: int = 1_000_000, *, dead: 
     return n
 
 
-def _start_sil_run(out: pathlib.Path, name: str, duration_s: float) -> subprocess.Popen:
+def _start_sil_run(out: pathlib.Path, name: str, duration_s: float, layout: str = 'processes') -> subprocess.Popen:
     """``sil run`` in a process of its own; its stdout lines are collected in ``cli.lines``."""
     cli = subprocess.Popen([sys.executable, '-m', 'auv_sil.cli', 'run', '--duration', f'{duration_s:g}',
-                            '--transient', '1', '--out', str(out), '--name', name], stdout=subprocess.PIPE,
+                            '--transient', '1', '--out', str(out), '--name', name, '--layout', layout],
+                           stdout=subprocess.PIPE,
                            stderr=subprocess.PIPE, text=True, stdin=subprocess.DEVNULL)
     cli.lines = []  # type: ignore[attr-defined]
     threading.Thread(target=lambda: cli.lines.extend(cli.stdout), daemon=True).start()  # type: ignore[attr-defined]
     return cli
 
 
-def _wait_running(cli: subprocess.Popen) -> dict[int, str]:
+def _wait_running(cli: subprocess.Popen, layout: str = 'processes') -> dict[int, str]:
     """Wait for the first progress line (sim t = 1 s: the graph runs and records); return
-    the four node processes."""
+    the node processes (four, or the one graph container of ``layout: composed``)."""
     lines = cli.lines  # type: ignore[attr-defined]
     wait_for(lambda: any(' sim ' in ln for ln in lines) or cli.poll() is not None, 90.0, what='progress')
     assert cli.poll() is None, f'sil run ended early: {lines}'
     kids = children_of(cli.pid)
-    assert len(kids) == 4 and all('--params-file' in c for c in kids.values()), kids
+    assert len(kids) == (1 if layout == 'composed' else 4) and all('--params-file' in c for c in kids.values()), kids
+    if layout == 'composed':
+        assert all('graph_container' in c for c in kids.values()), kids
     return kids
 
 
-@pytest.mark.parametrize('sig,again', [(signal.SIGINT, None), (signal.SIGTERM, signal.SIGINT)],
-                         ids=['SIGINT', 'SIGTERM-then-SIGINT'])
-def test_signal_to_sil_run_leaves_no_child_and_a_finalised_bag(tmp_path, sig, again):
+@pytest.mark.parametrize('sig,again,layout', [(signal.SIGINT, None, 'processes'),
+                                              (signal.SIGTERM, signal.SIGINT, 'processes'),
+                                              (signal.SIGINT, None, 'composed'),
+                                              (signal.SIGTERM, signal.SIGINT, 'composed')],
+                         ids=['SIGINT', 'SIGTERM-then-SIGINT', 'SIGINT-composed', 'SIGTERM-then-SIGINT-composed'])
+def test_signal_to_sil_run_leaves_no_child_and_a_finalised_bag(tmp_path, sig, again, layout):
     """A signal (and an impatient Ctrl-C during the clean-up) stops every node and closes the bag."""
     out = tmp_path / 'bags'
-    cli = _start_sil_run(out, 'sig', 4.0)
+    # composed runs 3-4 times faster: a longer record, so that the signal comes mid-run
+    cli = _start_sil_run(out, 'sig', 4.0 if layout == 'processes' else 12.0, layout)
     try:
-        kids = _wait_running(cli)
+        kids = _wait_running(cli, layout)
         t_sig = time.monotonic()
         cli.send_signal(sig)
         if again is not None:  # while the runner is stopping its nodes
@@ -442,18 +449,19 @@ def test_signal_to_sil_run_leaves_no_child_and_a_finalised_bag(tmp_path, sig, ag
     assert not [pid for pid in kids if alive(pid)], 'a node process outlived the runner'
     assert not processes_mentioning(str(out)), 'a process of the run is still alive'
     counts = _bag_counts_match_metadata(out / 'sig')
-    assert 1000 <= counts['/clock'] <= 4001, counts
+    assert 1000 <= counts['/clock'] <= (4001 if layout == 'processes' else 12001), counts
     _assert_nothing_missing(out / 'sig')
 
 
-def test_sigkill_of_sil_run_stops_every_node_and_the_bag_reads(tmp_path):
+@pytest.mark.parametrize('layout', ['processes', 'composed'])
+def test_sigkill_of_sil_run_stops_every_node_and_the_bag_reads(tmp_path, layout):
     """A runner killed outright cannot clean up: its nodes get SIGTERM from the kernel
     (PR_SET_PDEATHSIG), stop on their own, and the recorder closes the bag."""
     out = tmp_path / 'bags'
-    cli = _start_sil_run(out, 'killed', 30.0)
+    cli = _start_sil_run(out, 'killed', 30.0 if layout == 'processes' else 100.0, layout)
     kids: dict[int, str] = {}
     try:
-        kids = _wait_running(cli)
+        kids = _wait_running(cli, layout)
         cli.kill()
         cli.wait(timeout=10)
         wait_for(lambda: not [pid for pid in kids if alive(pid)], 60.0,

@@ -28,7 +28,7 @@ from rclpy.time import Time
 from auv_plant.dds_profile import use_bench_dds_profile
 
 __all__ = ['TOPICS', 'QOS_LOCKSTEP', 'QOS_VEHICLE_IN', 'QOS_VEHICLE_OUT', 'FIN_NAMES', 'ParamError', 'StartupError', 'declare', 'stamp_to_ns',
-           'ns_to_stamp', 'set_stamp', 'LeanSpinner', 'StampClock', 'declare_clock_source', 'parse_counts', 'wait_for_matches', 'run_node', 'STOP', 'stop_requested', 'drain_publishers']
+           'ns_to_stamp', 'set_stamp', 'LeanSpinner', 'StampClock', 'declare_clock_source', 'parse_counts', 'wait_for_matches', 'run_node', 'init_process', 'install_stop_handlers', 'STOP', 'stop_requested', 'drain_publishers']
 
 #: The topic contract (README, "Topics"). Values are the default names; every node lets
 #: them be remapped with the usual ``--ros-args -r old:=new``.
@@ -215,51 +215,73 @@ def parse_counts(entries: Iterable[str], what: str) -> dict[str, int]:
 
 
 class LeanSpinner:
-    """A single-node executor for lockstep loops: one wait set over the node's subscriptions,
-    every ready message taken and handed to its callback.
+    """A lean executor for lockstep loops: one wait set over the subscriptions of one node
+    (or of several nodes in one process, :meth:`add`), every ready message taken and handed
+    to its callback.
 
     rclpy's executors cost 150-200 us per idle ``spin_once`` on these machines; this costs a
     few microseconds plus the DDS wait. Timers, services and guard conditions are not
-    served (lockstep nodes need none); use a normal executor where they are.
+    served (lockstep nodes need none); use a normal executor where they are. Housekeeping
+    that a node does between waits can be registered with :meth:`every`.
     """
 
     def __init__(self, node: Node, *, with_info: bool = False) -> None:
         """``with_info``: callbacks get ``(message, info)``, ``info`` being rmw's message info
         (``source_timestamp``, ``publication_sequence_number``, ...), instead of the message."""
-        self._node = node
-        self._with_info = with_info
-        self._subs: list[Any] = []
+        self._nodes: list[tuple[Node, bool]] = [(node, with_info)]
+        self._periodic: list[list[Any]] = []  # [period_s, next_due, fn]
+        self._next_due = math.inf
         self._rebuild()
 
+    def add(self, node: Node, *, with_info: bool = False) -> LeanSpinner:
+        """Serve ``node``'s subscriptions too (nodes composed in one process share a spinner)."""
+        self._nodes.append((node, with_info))
+        self._rebuild()
+        return self
+
+    def every(self, period_s: float, fn: Callable[[], Any]) -> None:
+        """Call ``fn()`` from :meth:`spin_once` at most every ``period_s`` seconds."""
+        self._periodic.append([period_s, time.monotonic(), fn])
+        self._next_due = min(p[1] for p in self._periodic)
+
     def _rebuild(self) -> None:
-        self._subs = list(self._node.subscriptions)
-        self._count = len(self._subs)
-        self._ws = _rclpy.WaitSet(len(self._subs), 0, 0, 0, 0, 0, self._node.context.handle)
-        self._by_ptr = {s.handle.pointer: s for s in self._subs}
+        self._subs = [(s, info) for node, info in self._nodes for s in node.subscriptions]
+        self._ws = _rclpy.WaitSet(len(self._subs), 0, 0, 0, 0, 0, self._nodes[0][0].context.handle)
+        self._by_ptr = {s.handle.pointer: (s.handle, s.msg_type, s.raw, s.callback, info) for s, info in self._subs}
 
     def refresh(self) -> None:
         """Call after creating or destroying subscriptions."""
         self._rebuild()
 
+    def _run_periodic(self) -> None:
+        now = time.monotonic()
+        for entry in self._periodic:
+            if now >= entry[1]:
+                entry[1] = now + entry[0]
+                entry[2]()
+        self._next_due = min(p[1] for p in self._periodic)
+
     def spin_once(self, timeout_sec: float) -> int:
         """Wait up to ``timeout_sec`` for messages; dispatch all that are ready; return how many."""
+        if self._periodic and time.monotonic() >= self._next_due:
+            self._run_periodic()
         if not self._subs:  # nothing to wait on (rcl refuses an empty wait set)
             time.sleep(max(timeout_sec, 0.0))
             return 0
         ws = self._ws
         ws.clear_entities()
-        for s in self._subs:
+        for s, _info in self._subs:
             ws.add_subscription(s.handle)
         ws.wait(int(timeout_sec * 1e9) if timeout_sec >= 0 else -1)
         n = 0
+        by_ptr = self._by_ptr
         for ptr in ws.get_ready_entities('subscription'):
-            s = self._by_ptr[ptr]
-            handle, msg_type, raw, cb = s.handle, s.msg_type, s.raw, s.callback
+            handle, msg_type, raw, cb, with_info = by_ptr[ptr]
             while True:
                 taken = handle.take_message(msg_type, raw)
                 if taken is None:
                     break
-                if self._with_info:
+                if with_info:
                     cb(taken[0], taken[1])
                 else:
                     cb(taken[0])
@@ -351,6 +373,36 @@ def drain_publishers(node: Node, timeout_s: float) -> None:
             pass
 
 
+def init_process(args: Sequence[str] | None) -> bool:
+    """Start rclpy in a node process: the bench's DDS profile, rclpy's signal handlers
+    replaced by :func:`install_stop_handlers`. False (after one ``ERROR:`` line) on
+    malformed ``--ros-args``."""
+    import rclpy
+    from rclpy.signals import SignalHandlerOptions
+
+    use_bench_dds_profile()
+    try:
+        rclpy.init(args=list(args) if args is not None else None, signal_handler_options=SignalHandlerOptions.NO)
+    except _rclpy.RCLError as err:  # malformed --ros-args (rcl has logged its own line too)
+        print(f'ERROR: bad --ros-args: {str(err).splitlines()[0]}; allowed: -p NAME:=VALUE, --params-file FILE',
+              file=sys.stderr, flush=True)
+        return False
+    install_stop_handlers()
+    return True
+
+
+def install_stop_handlers() -> None:
+    """SIGINT / SIGTERM set :data:`STOP` (the loops end on it, the node drains and exits)."""
+    def on_stop(*_args) -> None:
+        if not STOP.is_set():
+            # A node still alive this long after the stop signal (drain <= 2 s) is stuck: its
+            # log gets every thread's stack before the runner's 10 s grace ends in SIGKILL.
+            faulthandler.dump_traceback_later(STUCK_AFTER_STOP_S, exit=False)
+        STOP.set()
+    for sig in (signal.SIGINT, signal.SIGTERM):
+        signal.signal(sig, on_stop)
+
+
 def run_node(factory: Callable[[], Any], args: Sequence[str] | None = None, *,
              drain_s: float = 5.0) -> int:
     """The ``main()`` of the bench's nodes: init, build, run, drain, clean up.
@@ -362,24 +414,9 @@ def run_node(factory: Callable[[], Any], args: Sequence[str] | None = None, *,
     loses the last messages. Bad parameters and start-up failures print one ``ERROR:`` line
     and exit 2; a stop signal ends the run with exit 0 unless the node says otherwise.
     """
-    import rclpy
-    from rclpy.signals import SignalHandlerOptions
-
-    use_bench_dds_profile()
-    try:
-        rclpy.init(args=list(args) if args is not None else None, signal_handler_options=SignalHandlerOptions.NO)
-    except _rclpy.RCLError as err:  # malformed --ros-args (rcl has logged its own line too)
-        print(f'ERROR: bad --ros-args: {str(err).splitlines()[0]}; allowed: -p NAME:=VALUE, --params-file FILE',
-              file=sys.stderr, flush=True)
+    if not init_process(args):
         return 2
-    def on_stop(*_args) -> None:
-        if not STOP.is_set():
-            # A node still alive this long after the stop signal (drain <= 2 s) is stuck: its
-            # log gets every thread's stack before the runner's 10 s grace ends in SIGKILL.
-            faulthandler.dump_traceback_later(STUCK_AFTER_STOP_S, exit=False)
-        STOP.set()
-    for sig in (signal.SIGINT, signal.SIGTERM):
-        signal.signal(sig, on_stop)
+    import rclpy
     app = None
     profile_dir = os.environ.get('AUV_SIL_PROFILE')  # benchmarks: cProfile each node's run()
     try:

@@ -86,7 +86,8 @@ def cmd_experiment(args: argparse.Namespace) -> int:
 def _graph_options(args: argparse.Namespace):
     from auv_sil.runner import GraphOptions
     return GraphOptions(domain_id=args.domain_id, network=args.network,
-                        lockstep_timeout_s=args.lockstep_timeout, on_timeout=args.on_timeout)
+                        lockstep_timeout_s=args.lockstep_timeout, on_timeout=args.on_timeout,
+                        layout=args.layout)
 
 
 def _graph_row(run):
@@ -347,6 +348,10 @@ def build_parser() -> argparse.ArgumentParser:
                        help='discover peers on the subnet instead of localhost only (deliberate opt-in)')
         p.add_argument('--lockstep-timeout', type=float, default=5.0, help='plant wait for an input, s')
         p.add_argument('--on-timeout', choices=['stop', 'hold'], default='stop')
+        p.add_argument('--layout', choices=['processes', 'composed'], default='processes',
+                       help='processes: each node its own process, as ros2 run starts them (default); '
+                            'composed: the same nodes in one process (auv_sil graph_container), the same bag, '
+                            'about 2.5x faster at 1 kHz')
 
     p = sub.add_parser('run', help='one scenario through the node graph, recorded to a bag')
     scenario_args(p)

@@ -156,24 +156,32 @@ class RecorderNode:
                 set_clock(t)
         return cb
 
-    def run(self) -> int:
+    def housekeeping(self) -> None:
+        """Between waits: ``adapt`` looks for new publishers every 0.1 s until every topic has
+        one; ``lockstep`` looks for unmatchable publishers once a second."""
+        if time.monotonic() < self._next_look:
+            return
+        if self.qos_mode == 'adapt':
+            if self.waiting:
+                self._next_look = time.monotonic() + 0.1
+                self._adopt()
+            else:
+                self._next_look = math.inf
+        else:
+            self._next_look = time.monotonic() + 1.0
+            self._check_unmatched()
+
+    def announce(self) -> None:
+        """The ``READY`` line: every subscription exists (the runner starts the others on it)."""
         print(f'READY recorder {len(self.topics)} topics', flush=True)
+
+    def run(self) -> int:
+        self.announce()
         spin = self.spinner.spin_once
         try:
             batch = self.batch_s
             while not stop_requested():
-                if time.monotonic() >= self._next_look:
-                    # adapt: look for new publishers every 0.1 s until every topic has one;
-                    # lockstep: look for unmatchable publishers once a second
-                    if self.qos_mode == 'adapt':
-                        if self.waiting:
-                            self._next_look = time.monotonic() + 0.1
-                            self._adopt()
-                        else:
-                            self._next_look = math.inf
-                    else:
-                        self._next_look = time.monotonic() + 1.0
-                        self._check_unmatched()
+                self.housekeeping()
                 if spin(0.1) and batch > 0.0:
                     # Keep-all histories hold what arrives meanwhile; one wake-up takes it all.
                     time.sleep(batch)
@@ -185,6 +193,17 @@ class RecorderNode:
                     quiet_until = time.monotonic() + self.drain_s
         finally:
             self.writer.close()
+        self.report()
+        return 0
+
+    def finish(self) -> None:
+        """Composed in one process (``auv_sil.container``): the container's spinner has
+        taken everything; close the bag and report."""
+        self.writer.close()
+        self.report()
+
+    def report(self) -> None:
+        """The ``CLOSED`` line, and one ``ERROR`` line per topic with missing samples."""
         written = self.writer.topic_counts()
         total = sum(written.values())
         # lockstep: every writer waited for this reader before its first sample, so the
@@ -197,7 +216,6 @@ class RecorderNode:
         counts = ','.join(f'{t}:{n}' for t, n in written.items())
         print(f'CLOSED recorder messages={total} last_stamp_s={self.last_ns * 1e-9:.3f} '
               f'missing={sum(missing.values())} counts={counts}', flush=True)
-        return 0
 
 
 def main(args: list[str] | None = None) -> int:

@@ -52,6 +52,8 @@ NODES = (  # (role, package, executable) in start order; the plant starts last
     ('controller', 'auv_controller', 'controller_node'),
     ('plant', 'auv_plant', 'plant_node'),
 )
+LAYOUTS = ('processes', 'composed')
+CONTAINER = ('graph', 'auv_sil', 'graph_container')  # the composed layout's one process
 MIN_FREE_BYTES_PER_SIM_S = 600_000  # bags measure 441 kB per simulated second at 1 kHz (docs/performance.md)
 
 
@@ -78,6 +80,10 @@ class GraphOptions:
     clock_source: str = 'stamps'
     recorder_batch_ms: float = 5.0  # the recorder takes its messages once per batch (0: per message)
     extra_params: dict[str, dict[str, object]] = field(default_factory=dict)  # role -> overrides
+    # 'processes': each node its own process, as ros2 run starts them (the deployment's
+    # layout); 'composed': the same nodes in one process (auv_sil.container, a component
+    # container's counterpart), 2-3 times faster on 2 cores (docs/performance.md)
+    layout: str = 'processes'
 
     def validate(self) -> GraphOptions:
         """Check the options before anything is created; RunFailed (one line) on a bad one."""
@@ -96,6 +102,8 @@ class GraphOptions:
             raise RunFailed(f'wave_source = {self.wave_source!r} is not allowed; allowed: model, replay:<bag>')
         if self.clock_source not in ('stamps', 'topic'):
             raise RunFailed(f'clock_source = {self.clock_source!r} is not allowed; allowed: stamps, topic')
+        if self.layout not in LAYOUTS:
+            raise RunFailed(f'layout = {self.layout!r} is not allowed; allowed: {", ".join(LAYOUTS)}')
         value = self.recorder_batch_ms
         if isinstance(value, bool) or not isinstance(value, (int, float)) or not 0.0 <= value <= 1000.0:
             raise RunFailed(f'recorder_batch_ms = {value!r} is out of range; allowed: 0 <= recorder_batch_ms <= 1000 ms')
@@ -356,7 +364,13 @@ def run_graph(s: Scenario, bag_dir: pathlib.Path, options: GraphOptions | None =
     roles = list(NODES)
     if options.wave_source.startswith('replay:'):
         roles[1] = ('waves', 'auv_sil', 'wave_replay_node')
+    composed = options.layout == 'composed'
+    if composed:  # one process hosts every node (auv_sil.container)
+        hosted = ['recorder', 'wave_replay' if options.wave_source.startswith('replay:') else 'waves',
+                  'controller', 'plant']
+        roles = [CONTAINER]
     exes = {role: find_executable(pkg, exe) for role, pkg, exe in roles}
+    driver = 'graph' if composed else 'plant'  # the process whose exit ends the run
     side = bag_dir.with_name(bag_dir.name + '.run')
     side.mkdir(parents=True, exist_ok=False)
     params = node_parameters(s, bag_dir=bag_dir, options=options)
@@ -364,17 +378,22 @@ def run_graph(s: Scenario, bag_dir: pathlib.Path, options: GraphOptions | None =
         params['waves'] = {k: v for k, v in params['waves'].items()
                            if k in ('use_sim_time', 'control_rate_hz', 'startup_timeout_s', 'required_subscribers')}
         params['waves']['bag'] = options.wave_source.split(':', 1)[1]
-    for role, values in params.items():
-        (side / f'{role}.yaml').write_text(yaml.safe_dump({'/**': {'ros__parameters': values}}, sort_keys=True))
+    if composed:  # one file, keyed by node name (the nodes are named after their roles)
+        (side / 'graph.yaml').write_text(yaml.safe_dump({role: {'ros__parameters': values}
+                                                         for role, values in params.items()}, sort_keys=True))
+    else:
+        for role, values in params.items():
+            (side / f'{role}.yaml').write_text(yaml.safe_dump({'/**': {'ros__parameters': values}}, sort_keys=True))
+    rec_role = 'graph' if composed else 'recorder'  # whose log holds the recorder's lines
 
     state = {'sim': 0.0, 'wall': 0.0, 'rtf': 0.0, 'ready': False, 'done': False, 'closed': False,
              'missing': None, 'counts': None, 'steps': None}
     stuck: list[str] = []  # the responder killed after the stop grace (at most one: status was ok)
 
     def on_line(role: str, text: str) -> None:
-        if role == 'recorder' and text.startswith('READY'):
+        if role == rec_role and text.startswith('READY recorder'):
             state['ready'] = True
-        elif role == 'recorder' and text.startswith('CLOSED'):
+        elif role == rec_role and text.startswith('CLOSED'):
             state['closed'] = True
             fields = _line_fields(text)
             if fields.get('missing', '').isdigit():
@@ -382,11 +401,11 @@ def run_graph(s: Scenario, bag_dir: pathlib.Path, options: GraphOptions | None =
             with contextlib.suppress(ValueError):
                 state['counts'] = {t: int(n) for t, _, n in
                                    (e.rpartition(':') for e in fields.get('counts', '').split(',') if e)}
-        elif role == 'plant' and (text.startswith('PROGRESS') or text.startswith('DONE')):
+        elif role == driver and (text.startswith('PROGRESS') or text.startswith('DONE')):
             fields = _line_fields(text)
             state['sim'], state['wall'], state['rtf'] = (float(fields.get(k, 0.0)) for k in ('sim_s', 'wall_s', 'rtf'))
             if 'cpu_s' in fields:
-                cpu['plant'] = float(fields['cpu_s'])
+                cpu[driver] = float(fields['cpu_s'])
             state['done'] = text.startswith('DONE')
             if state['done'] and fields.get('steps', '').isdigit():
                 state['steps'] = int(fields['steps'])
@@ -413,25 +432,29 @@ def run_graph(s: Scenario, bag_dir: pathlib.Path, options: GraphOptions | None =
             env = graph_env(domain, options.network)
 
             def start(role: str) -> None:
-                argv = [options.python, str(exes[role]), '--ros-args', '--params-file', str(side / f'{role}.yaml')]
+                if composed:
+                    argv = [options.python, str(exes[role]), *hosted, '--ros-args', '--params-file',
+                            str(side / 'graph.yaml')]
+                else:
+                    argv = [options.python, str(exes[role]), '--ros-args', '--params-file', str(side / f'{role}.yaml')]
                 children[role] = _Child(role, argv, env, side / f'{role}.log', on_line)
 
             try:
-                start('recorder')
+                start(rec_role)
                 deadline = time.monotonic() + options.startup_timeout_s
                 while not state['ready']:
-                    if children['recorder'].proc.poll() is not None:
-                        raise RunFailed(f'recorder exited with {children["recorder"].proc.returncode} before it was '
-                                        f'ready: {children["recorder"].last_error or "see " + str(side / "recorder.log")}')
+                    if children[rec_role].proc.poll() is not None:
+                        raise RunFailed(f'recorder exited with {children[rec_role].proc.returncode} before it was '
+                                        f'ready: {children[rec_role].last_error or "see " + str(side / (rec_role + ".log"))}')
                     if time.monotonic() > deadline:
                         raise RunFailed(f'recorder not ready within {options.startup_timeout_s:g} s')
                     time.sleep(0.02)
-                for role in ('waves', 'controller', 'plant'):
+                for role in () if composed else ('waves', 'controller', 'plant'):
                     start(role)
                 # Supervise until the plant is done or any node dies.
                 while True:
-                    plant_rc = children['plant'].proc.poll()
-                    dead = [r for r, c in children.items() if r != 'plant' and c.proc.poll() is not None]
+                    plant_rc = children[driver].proc.poll()
+                    dead = [r for r, c in children.items() if r != driver and c.proc.poll() is not None]
                     if dead:
                         r = dead[0]
                         c = children[r]
@@ -439,9 +462,10 @@ def run_graph(s: Scenario, bag_dir: pathlib.Path, options: GraphOptions | None =
                                         + (f': {c.last_error}' if c.last_error else ''))
                     if plant_rc is not None:
                         if plant_rc != 0:
-                            c = children['plant']
+                            c = children[driver]
                             time.sleep(0.2)
-                            raise RunFailed(f'plant exited with {plant_rc} at sim t = {state["sim"]:.3f} s'
+                            raise RunFailed(f'{"graph container" if composed else "plant"} exited with {plant_rc} '
+                                            f'at sim t = {state["sim"]:.3f} s'
                                             + (f': {c.last_error}' if c.last_error else ''))
                         break
                     time.sleep(options.poll_s)
@@ -454,7 +478,7 @@ def run_graph(s: Scenario, bag_dir: pathlib.Path, options: GraphOptions | None =
             finally:
                 stopping.append(True)
                 for role, child in children.items():
-                    if role != 'plant' and child.proc.poll() is None:
+                    if role != driver and child.proc.poll() is None:
                         cpu[role] = _cpu_seconds(child.proc.pid)
                 # Stop the responders (all at once), then close the bag (the recorder drains what it holds).
                 for role in ('plant', 'waves', 'controller'):
@@ -467,11 +491,11 @@ def run_graph(s: Scenario, bag_dir: pathlib.Path, options: GraphOptions | None =
                             status, reason = 'failed', f'{role} node exited with {rc} while stopping'
                             if rc == -signal.SIGKILL:  # it outlived the grace, not an error exit
                                 stuck.append(role)
-                if 'recorder' in children:
-                    children['recorder'].stop(signal.SIGINT, timeout=30.0)
+                if rec_role in children:  # composed: the container closes the bag as it stops
+                    children[rec_role].stop(signal.SIGINT, timeout=30.0)
                 if status == 'ok' and state['missing']:
                     status, reason = 'failed', (f'the bag lacks {state["missing"]} published samples '
-                                                f'(named in {side / "recorder.log"})')
+                                                f'(named in {side / (rec_role + ".log")})')
                 complete = _bag_complete(state)
                 if stuck and complete:
                     # The run itself is whole: the plant finished, and the recorder closed the

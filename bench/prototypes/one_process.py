@@ -13,7 +13,8 @@ from auv_sil.scenario import Scenario
 
 rate = float(sys.argv[1]); dur = float(sys.argv[2]); with_rec = sys.argv[3] == 'rec' if len(sys.argv) > 3 else True
 work = pathlib.Path(tempfile.mkdtemp(prefix='onepro'))
-s = Scenario(duration_s=dur, transient_s=min(50, dur / 2), control_rate_hz=rate)
+from auv_sil.scenario import ModelTerms
+s = Scenario(duration_s=dur, transient_s=min(50, dur / 2), control_rate_hz=rate, model_terms=ModelTerms.FULL if rate >= 200 else ModelTerms.PAPER)
 params = node_parameters(s, bag_dir=work / 'bag', options=GraphOptions(progress_interval_s=0.0))
 if not with_rec:
     params['plant']['required_subscribers'] = ['/auv/odom=1', '/auv/imu=1', '/auv/fins/state=1', '/clock=3']
@@ -34,6 +35,7 @@ class MultiSpinner:
         self.subs = [s for n in nodes for s in n.subscriptions]
         self.ws = _rclpy.WaitSet(len(self.subs), 0, 0, 0, 0, 0, nodes[0].context.handle)
         self.by = {s.handle.pointer: s for s in self.subs}
+        self.info = {s.handle.pointer for n in nodes if n.get_name() == 'recorder' for s in n.subscriptions}
     def spin_once(self, timeout_sec):
         ws = self.ws; ws.clear_entities()
         for s in self.subs: ws.add_subscription(s.handle)
@@ -44,7 +46,9 @@ class MultiSpinner:
             while True:
                 t = s.handle.take_message(s.msg_type, s.raw)
                 if t is None: break
-                s.callback(t[0]); n += 1
+                if s.handle.pointer in self.info: s.callback(t[0], t[1])
+                else: s.callback(t[0])
+                n += 1
         return n
 
 with claim_domain(None) as dom:

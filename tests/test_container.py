@@ -1,0 +1,162 @@
+"""The composed layout (``auv_sil graph_container``): the same nodes in one process, the same bag.
+
+Real processes throughout: the runner's ``layout: composed`` against its four-process
+layout and the in-process engine, a container that hosts the responders beside a plant
+process of its own (the way a vehicle driver takes the plant's place), and the container's
+bad-input lines. Every wait has a deadline; hand-started processes use the test's own
+claimed ROS domain (``ros_env``).
+"""
+from __future__ import annotations
+
+import signal
+import subprocess
+import sys
+import threading
+
+import numpy as np
+import pytest
+import yaml
+from rostest_utils import wait_for
+
+from auv_sil import engine
+from auv_sil.bag import BagReader
+from auv_sil.runner import GraphOptions, node_parameters, run_graph
+from auv_sil.scenario import Scenario
+from nodes.procs import finish
+from auv_sil.runner import find_executable
+
+TOPICS = ['/clock', '/auv/imu', '/auv/odom', '/auv/fins/state', '/auv/fins/cmd', '/waves/wrench',
+          '/controller/state', '/waves/elevation']
+
+
+def _payloads(bag) -> dict[str, list[tuple[int, bytes]]]:
+    out: dict[str, list[tuple[int, bytes]]] = {}
+    for m in BagReader(bag).messages():
+        out.setdefault(m.topic, []).append((m.log_time_ns, bytes(m.data)))
+    return out
+
+
+def _run(tmp, name: str, layout: str, s: Scenario):
+    run = run_graph(s, tmp / name, GraphOptions(startup_timeout_s=60.0, lockstep_timeout_s=20.0, layout=layout))
+    assert run.status == 'ok', run.reason
+    assert run.missing == 0, 'the recorder says published samples are not in the bag'
+    return run
+
+
+def test_composed_bag_equals_the_four_process_bag_and_the_engine(tmp_path):
+    """Same scenario, both layouts: every topic's messages (log time and CDR bytes) are identical,
+    and the fin commands equal the engine's bit for bit."""
+    s = Scenario.from_mapping({'duration_s': 3.0, 'transient_s': 0.5, 'seed': 7})
+    composed = _run(tmp_path, 'composed', 'composed', s)
+    separate = _run(tmp_path, 'processes', 'processes', s)
+    assert set(composed.exit_codes) == {'graph'} and composed.exit_codes['graph'] == 0
+    assert set(separate.exit_codes) == {'recorder', 'waves', 'controller', 'plant'}
+    a, b = _payloads(composed.bag), _payloads(separate.bag)
+    assert sorted(a) == sorted(TOPICS)
+    n = s.n_steps
+    for topic in TOPICS:
+        assert [t for t, _ in a[topic]] == [k * 1_000_000 for k in range(n + 1)], topic
+        assert [t for t, _ in b[topic]] == [t for t, _ in a[topic]], topic
+        for (t, x), (_, y) in zip(a[topic], b[topic]):
+            # Across processes Fast DDS pads a serialized payload to a multiple of 4 bytes
+            # (/controller/state: 79 -> 80 B); inside one process it hands the 79 B over as
+            # published. Everything else is byte for byte the same.
+            assert y[:len(x)] == x and y[len(x):] == b'\0' * (len(y) - len(x)), (topic, t)
+            assert len(y) == len(x) or (len(y) % 4 == 0 and len(y) - len(x) < 4), (topic, t, len(x), len(y))
+    res = engine.run(s, record=True)
+    cmd = np.array([list(m.data.rate) for m in BagReader(composed.bag).messages(topics=['/auv/fins/cmd'],
+                                                                                  decode=True)])
+    assert np.array_equal(cmd[:n], res.record.rate_cmd)
+    assert np.max(np.abs(res.record.rate_cmd)) > 1e-4, 'the controller must actually move the fins'
+    meta = yaml.safe_load((composed.bag / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
+    assert {t['topic_metadata']['name']: t['message_count'] for t in meta['topics_with_message_count']} == \
+        dict.fromkeys(TOPICS, n + 1)
+    log = (composed.bag.with_name(composed.bag.name + '.run') / 'graph.log').read_text()
+    assert 'READY graph_container recorder waves controller plant' in log
+    assert 'Traceback' not in log
+
+
+def _container_argv(roles: list[str], params) -> list[str]:
+    return [sys.executable, str(find_executable('auv_sil', 'graph_container')), *roles, '--ros-args',
+            '--params-file', str(params)]
+
+
+def test_container_of_responders_serves_a_plant_in_another_process(ros_env, tmp_path):
+    """The container hosts recorder, waves and controller; the plant runs as its own process
+    (where a vehicle driver would be). The lockstep crosses the process boundary and the bag
+    is whole; the fin commands equal the engine's."""
+    s = Scenario.from_mapping({'duration_s': 2.0, 'transient_s': 0.5, 'seed': 3})
+    params = node_parameters(s, bag_dir=tmp_path / 'bag', options=GraphOptions(progress_interval_s=0.0))
+    cfile = tmp_path / 'graph.yaml'
+    cfile.write_text(yaml.safe_dump({r: {'ros__parameters': params[r]} for r in ('recorder', 'waves', 'controller')}))
+    pfile = tmp_path / 'plant.yaml'
+    pfile.write_text(yaml.safe_dump({'/**': {'ros__parameters': params['plant']}}))
+    env = {**ros_env, 'PYTHONUNBUFFERED': '1'}
+    errfile = (tmp_path / 'container.err').open('w')
+    box = subprocess.Popen(_container_argv(['recorder', 'waves', 'controller'], cfile), env=env, text=True,
+                           stdout=subprocess.PIPE, stderr=errfile, stdin=subprocess.DEVNULL)
+    lines: list[str] = []
+    reader = threading.Thread(target=lambda: lines.extend(box.stdout), daemon=True)
+    reader.start()
+    plant = None
+    try:
+        wait_for(lambda: any(ln.startswith('READY graph_container') for ln in lines) or box.poll() is not None,
+                 60.0, what='the container to be ready')
+        assert box.poll() is None, lines
+        plant = subprocess.Popen([sys.executable, str(find_executable('auv_plant', 'plant_node')), '--ros-args',
+                                  '--params-file', str(pfile)], env=env, text=True, stdout=subprocess.PIPE,
+                                 stderr=subprocess.PIPE, stdin=subprocess.DEVNULL)
+        done = finish(plant, 120.0)
+        assert done.returncode == 0, done.stderr
+        assert 'DONE steps=2000' in done.stdout, done.stdout
+        box.send_signal(signal.SIGINT)
+        box.wait(timeout=30.0)
+        reader.join(timeout=10.0)
+    finally:
+        for p in (plant, box):
+            if p is not None and p.poll() is None:
+                p.kill()
+                p.wait(timeout=10.0)
+        errfile.close()
+    err = (tmp_path / 'container.err').read_text()
+    assert box.returncode == 0, err
+    assert 'Traceback' not in err, err
+    closed = [ln for ln in lines if ln.startswith('CLOSED recorder')]
+    assert len(closed) == 1 and ' missing=0 ' in closed[0], lines
+    payloads = _payloads(tmp_path / 'bag')
+    n = s.n_steps
+    for topic in TOPICS:
+        assert [t for t, _ in payloads[topic]] == [k * 1_000_000 for k in range(n + 1)], topic
+    res = engine.run(s, record=True)
+    cmd = np.array([list(m.data.rate) for m in BagReader(tmp_path / 'bag').messages(topics=['/auv/fins/cmd'],
+                                                                                       decode=True)])
+    assert np.array_equal(cmd[:n], res.record.rate_cmd)
+
+
+@pytest.mark.parametrize('roles,expected', [
+    (['recorder', 'bogus'], "unknown role 'bogus'; allowed: recorder, waves, wave_replay, controller, plant"),
+    (['plant', 'plant'], 'a role is named twice'),
+    (['waves', 'wave_replay'], 'waves and wave_replay both publish /waves/wrench; allowed: one of them'),
+])
+def test_container_names_a_bad_role_list_in_one_line(tmp_path, roles, expected):
+    params = tmp_path / 'empty.yaml'
+    params.write_text('{}\n')
+    res = finish(subprocess.Popen(_container_argv(roles, params), text=True, stdout=subprocess.PIPE,
+                                  stderr=subprocess.PIPE, stdin=subprocess.DEVNULL), 60.0)
+    assert res.returncode == 2
+    lines = [ln for ln in res.stderr.splitlines() if ln.strip()]
+    assert len(lines) == 1 and lines[0].startswith('ERROR: graph_container: ') and expected in lines[0], res.stderr
+
+
+def test_container_refuses_a_timer_controller_in_one_line(ros_env, tmp_path):
+    """The container's one lean spinner serves no timers: ``trigger: timer`` is named, exit 2."""
+    params = tmp_path / 'ctrl.yaml'
+    params.write_text(yaml.safe_dump({'controller': {'ros__parameters': {'trigger': 'timer',
+                                                                          'model_terms': 'measured'}}}))
+    res = finish(subprocess.Popen(_container_argv(['controller'], params), env=ros_env, text=True,
+                                  stdout=subprocess.PIPE, stderr=subprocess.PIPE, stdin=subprocess.DEVNULL), 60.0)
+    assert res.returncode == 2, res.stderr
+    errors = [ln for ln in res.stderr.splitlines() if ln.startswith('ERROR')]
+    assert errors == ['ERROR: controller parameter trigger = timer is not served in graph_container (one lean '
+                      'spinner, no timers); allowed: trigger sample, or run controller_node on its own'], res.stderr
+    assert 'Traceback' not in res.stderr
