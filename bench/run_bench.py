@@ -14,6 +14,8 @@ Sections (``--only`` picks some; default all):
 - ``graph``: the node graph, 60 s at 1 kHz control and at 100 Hz control (1 ms plant step):
   RTF, wall time, CPU per step and context switches per node, peak memory (VmHWM) per
   node, bag bytes per simulated second;
+- ``composed``: the same graph runs in the composed layout (``--layout composed``: the same
+  nodes in one process, ``auv_sil graph_container``): RTF, CPU per step, peak memory, bag;
 - ``profile``: one profiled run of each (``AUV_SIL_PROFILE``), split per node into DDS
   transport, callbacks and cores (bench/profile_split.py);
 - ``engine``: the in-process engine's microseconds per step and per core;
@@ -53,9 +55,9 @@ sys.path.insert(0, str(HERE))
 
 import profile_split  # noqa: E402
 
-SECTIONS = ('dds', 'skeleton', 'graph', 'profile', 'engine', 'experiment', 'waves')
+SECTIONS = ('dds', 'skeleton', 'graph', 'composed', 'profile', 'engine', 'experiment', 'waves')
 ROLES = {'plant_node': 'plant', 'wave_node': 'waves', 'controller_node': 'controller',
-         'recorder_node': 'recorder', 'wave_replay_node': 'waves'}
+         'recorder_node': 'recorder', 'wave_replay_node': 'waves', 'graph_container': 'graph'}
 CLK = os.sysconf('SC_CLK_TCK')
 
 
@@ -319,7 +321,8 @@ def dir_bytes(path: pathlib.Path) -> int:
 
 
 def graph_run(rate_hz: float, duration_s: float, work: pathlib.Path, name: str,
-              profile_dir: pathlib.Path | None = None, overrides: dict | None = None) -> dict:
+              profile_dir: pathlib.Path | None = None, overrides: dict | None = None,
+              layout: str = 'processes') -> dict:
     from auv_sil.runner import GraphOptions, run_graph
     from auv_sil.scenario import ModelTerms, Scenario
     # Below 200 Hz the FULL inversion's backward-difference v_dot term is unstable
@@ -344,13 +347,14 @@ def graph_run(rate_hz: float, duration_s: float, work: pathlib.Path, name: str,
         with Sampler() as sampler:
             def progress(sim: float, wall: float, _rtf: float) -> None:
                 marks.append((sim, wall, sampler.snapshot()))
-            run = run_graph(s, bag, GraphOptions(progress_interval_s=1.0), progress=progress)
+            run = run_graph(s, bag, GraphOptions(progress_interval_s=1.0, layout=layout), progress=progress)
     finally:
         if old is None:
             os.environ.pop('AUV_SIL_PROFILE', None)
         else:
             os.environ['AUV_SIL_PROFILE'] = old
-    res: dict = {'rate_hz': rate_hz, 'model_terms': terms.name.lower(), 'duration_s': duration_s, 'status': run.status, 'reason': run.reason,
+    res: dict = {'rate_hz': rate_hz, 'layout': layout, 'model_terms': terms.name.lower(), 'duration_s': duration_s,
+                 'status': run.status, 'reason': run.reason,
                  'rtf': run.rtf, 'wall_s': round(run.wall_s, 3), 'sim_s': run.sim_s,
                  'lockstep_wall_s': round(run.sim_s / run.rtf, 3) if run.rtf else None,
                  'load_start': load0, 'load_end': loadavg(),
@@ -358,7 +362,7 @@ def graph_run(rate_hz: float, duration_s: float, work: pathlib.Path, name: str,
                  'threads': {r: v.get('Threads') for r, v in sampler.last.items()}}
     res['overhead_s'] = round(run.wall_s - res['lockstep_wall_s'], 3) if res['lockstep_wall_s'] else None
     # CPU and context switches per step between the first and the last progress report
-    full = [m for m in marks if len(m[2]) >= 4]
+    full = [m for m in marks if len(m[2]) >= (1 if layout == 'composed' else 4)]
     if len(full) >= 2:
         (s1, w1, a), (s2, w2, b) = full[0], full[-1]
         steps = (s2 - s1) * rate_hz
@@ -379,22 +383,23 @@ def graph_run(rate_hz: float, duration_s: float, work: pathlib.Path, name: str,
         size = dir_bytes(bag)
         res['bag_bytes'] = size
         res['bag_bytes_per_sim_s'] = round(size / max(run.sim_s, 1e-9))
-    m = re.search(r'CLOSED recorder messages=(\d+)', (bag.with_name(bag.name + '.run') / 'recorder.log').read_text()
-                  if (bag.with_name(bag.name + '.run') / 'recorder.log').exists() else '')
+    rec_log = bag.with_name(bag.name + '.run') / ('graph.log' if layout == 'composed' else 'recorder.log')
+    m = re.search(r'CLOSED recorder messages=(\d+)', rec_log.read_text() if rec_log.exists() else '')
     if m:
         res['messages'] = int(m.group(1))
     return res
 
 
-def bench_graph(rates: list[float], duration_s: float, repeats: int, work: pathlib.Path) -> dict:
+def bench_graph(rates: list[float], duration_s: float, repeats: int, work: pathlib.Path,
+                layout: str = 'processes') -> dict:
     out: dict = {}
     for rate in rates:
         key = f'{rate:g}hz'
         runs = []
         for i in range(repeats):
-            r = graph_run(rate, duration_s, work, f'graph_{key}_{i}')
+            r = graph_run(rate, duration_s, work, f'graph_{key}_{i}', layout=layout)
             runs.append(r)
-            print(f'  graph {key:7s} run {i + 1}/{repeats}: {r["status"]} RTF {r["rtf"]:.3f}  wall {r["wall_s"]:.1f} s  '
+            print(f'  graph {layout} {key:7s} run {i + 1}/{repeats}: {r["status"]} RTF {r["rtf"]:.3f}  wall {r["wall_s"]:.1f} s  '
                   f'CPU {r.get("cpu_us_per_step", {}).get("total", float("nan")):.0f} us/step  '
                   f'load {r["load_start"][0]:.2f}->{r["load_end"][0]:.2f}', flush=True)
             shutil.rmtree(work / f'graph_{key}_{i}', ignore_errors=True)
@@ -634,6 +639,16 @@ def table(res: dict) -> str:
         rows.append(('  bag bytes per simulated s; messages per simulated s',
                      f'{fmt(e["bag_bytes_per_sim_s"], ".0f")}; {fmt(e["messages_per_sim_s"], ".0f")}'))
         rows.append((f'  runs per hour ({e.get("record_s", 0):g} s record, one at a time)', fmt(e.get('runs_per_hour'), '.1f')))
+    for key, e in res.get('composed', {}).items():
+        rows.append((f'composed layout (one process) RTF, {key} control, {e["runs"][0]["duration_s"]:g} s '
+                     f'(median of {e["rtf"].get("n", 0)})',
+                     f'{fmt(e["rtf"], ".3f")}  [{fmt(e["rtf"].get("min"), ".3f")} .. {fmt(e["rtf"].get("max"), ".3f")}]'))
+        rows.append(('  CPU us/step (the one process); context switches per step; peak memory MB',
+                     f'{fmt(e["cpu_us_per_step"].get("total"), ".0f")}; {fmt(e["ctx_per_step"].get("graph"), ".1f")}; '
+                     f'{fmt(e["peak_rss_mb"].get("graph"), ".0f")}'))
+        rows.append(('  wall per run incl. start/stop (s); overhead (s); bag bytes per simulated s',
+                     f'{fmt(e["wall_s"], ".1f")}; {fmt(e["overhead_s"], ".1f")}; {fmt(e["bag_bytes_per_sim_s"], ".0f")}'))
+        rows.append((f'  runs per hour ({e.get("record_s", 0):g} s record, one at a time)', fmt(e.get('runs_per_hour'), '.1f')))
     pr = res.get('profile', {})
     for key, e in pr.items():
         for node, d in e['nodes'].items():
@@ -727,6 +742,7 @@ def main(argv: list[str] | None = None) -> int:
              ('skeleton', lambda: bench_skeleton(['graph', 'noclock', 'norec', 'min', 'now'],
                                                  1 if quick else repeats, 2000 if quick else 5000)),
              ('graph', lambda: bench_graph([1000.0, 100.0], duration, repeats, work)),
+             ('composed', lambda: bench_graph([1000.0, 100.0], duration, repeats, work, layout='composed')),
              ('profile', lambda: bench_profile([1000.0, 100.0], {1000.0: 5.0 if quick else 10.0,
                                                                  100.0: 10.0 if quick else 30.0}, work)),
              ('experiment', lambda: bench_experiment(quick, work))]
