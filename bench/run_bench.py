@@ -397,12 +397,14 @@ def bench_graph(rates: list[float], duration_s: float, repeats: int, work: pathl
         key = f'{rate:g}hz'
         runs = []
         for i in range(repeats):
-            r = graph_run(rate, duration_s, work, f'graph_{key}_{i}', layout=layout)
+            name = f'{"graph" if layout == "processes" else layout}_{key}_{i}'
+            r = graph_run(rate, duration_s, work, name, layout=layout)
             runs.append(r)
             print(f'  graph {layout} {key:7s} run {i + 1}/{repeats}: {r["status"]} RTF {r["rtf"]:.3f}  wall {r["wall_s"]:.1f} s  '
                   f'CPU {r.get("cpu_us_per_step", {}).get("total", float("nan")):.0f} us/step  '
                   f'load {r["load_start"][0]:.2f}->{r["load_end"][0]:.2f}', flush=True)
-            shutil.rmtree(work / f'graph_{key}_{i}', ignore_errors=True)
+            shutil.rmtree(work / name, ignore_errors=True)
+            shutil.rmtree(work / f'{name}.run', ignore_errors=True)
         ok = [r for r in runs if r['status'] == 'ok']
         roles = sorted({k for r in ok for k in r.get('cpu_us_per_step', {})})
         out[key] = {
