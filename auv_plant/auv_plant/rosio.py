@@ -225,10 +225,17 @@ class LeanSpinner:
     that a node does between waits can be registered with :meth:`every`.
     """
 
-    def __init__(self, node: Node, *, with_info: bool = False) -> None:
+    def __init__(self, node: Node, *, with_info: bool = False, poll_first: bool = False) -> None:
         """``with_info``: callbacks get ``(message, info)``, ``info`` being rmw's message info
-        (``source_timestamp``, ``publication_sequence_number``, ...), instead of the message."""
+        (``source_timestamp``, ``publication_sequence_number``, ...), instead of the message.
+
+        ``poll_first``: try a take on every subscription before waiting, and wait only if
+        nothing was there. Where the messages are usually there already (nodes composed in
+        one process: the publisher's call delivered them), this skips the rcl wait, which
+        costs about 50 us with 15 subscriptions even when it returns at once; an empty take
+        costs about 1 us."""
         self._nodes: list[tuple[Node, bool]] = [(node, with_info)]
+        self._poll_first = poll_first
         self._periodic: list[list[Any]] = []  # [period_s, next_due, fn]
         self._next_due = math.inf
         self._rebuild()
@@ -248,6 +255,7 @@ class LeanSpinner:
         self._subs = [(s, info) for node, info in self._nodes for s in node.subscriptions]
         self._ws = _rclpy.WaitSet(len(self._subs), 0, 0, 0, 0, 0, self._nodes[0][0].context.handle)
         self._by_ptr = {s.handle.pointer: (s.handle, s.msg_type, s.raw, s.callback, info) for s, info in self._subs}
+        self._all = list(self._by_ptr.values())
 
     def refresh(self) -> None:
         """Call after creating or destroying subscriptions."""
@@ -268,15 +276,23 @@ class LeanSpinner:
         if not self._subs:  # nothing to wait on (rcl refuses an empty wait set)
             time.sleep(max(timeout_sec, 0.0))
             return 0
+        if self._poll_first:
+            n = self._take(self._all)
+            if n or timeout_sec == 0:
+                return n
         ws = self._ws
         ws.clear_entities()
         for s, _info in self._subs:
             ws.add_subscription(s.handle)
         ws.wait(int(timeout_sec * 1e9) if timeout_sec >= 0 else -1)
-        n = 0
         by_ptr = self._by_ptr
-        for ptr in ws.get_ready_entities('subscription'):
-            handle, msg_type, raw, cb, with_info = by_ptr[ptr]
+        return self._take([by_ptr[ptr] for ptr in ws.get_ready_entities('subscription')])
+
+    @staticmethod
+    def _take(entries) -> int:
+        """Take every message ready on ``entries`` and hand each to its callback."""
+        n = 0
+        for handle, msg_type, raw, cb, with_info in entries:
             while True:
                 taken = handle.take_message(msg_type, raw)
                 if taken is None:

@@ -96,7 +96,8 @@ def main(argv: Sequence[str] | None = None) -> int:
             raise ParamError('controller parameter trigger = timer is not served in graph_container (one lean '
                              'spinner, no timers); allowed: trigger sample, or run controller_node on its own')
         first = next(iter(apps.values()))
-        spinner = LeanSpinner(first.node, with_info=roles[0] == 'recorder')
+        # poll first: a message published in this process is already in its readers
+        spinner = LeanSpinner(first.node, with_info=roles[0] == 'recorder', poll_first=True)
         for role, app in apps.items():
             if app is not first:
                 spinner.add(app.node, with_info=role == 'recorder')
