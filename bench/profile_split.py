@@ -47,7 +47,7 @@ def fixed_category(func: tuple[str, int, str]) -> str | None:
         return None
     p = path.replace('\\', '/')
     if p.endswith('rosio.py'):
-        if name == 'spin_once':
+        if name in ('spin_once', '_take', '_run_periodic'):  # the lean spinner (LeanSpinner)
             return 'spin'
         if name == 'wait_for_matches':
             return 'startup'

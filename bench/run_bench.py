@@ -434,23 +434,33 @@ def bench_graph(rates: list[float], duration_s: float, repeats: int, work: pathl
     return out
 
 
-def bench_profile(rates: list[float], durations: dict[float, float], work: pathlib.Path) -> dict:
+def bench_profile(rates: list[float], durations: dict[float, float], work: pathlib.Path,
+                  layouts: tuple[str, ...] = ('processes', 'composed')) -> dict:
+    out: dict = {}
+    for layout in layouts:
+        for key, entry in _bench_profile(rates, durations, work, layout).items():
+            out[key if layout == 'processes' else f'{key} composed'] = entry
+    return out
+
+
+def _bench_profile(rates: list[float], durations: dict[float, float], work: pathlib.Path, layout: str) -> dict:
     out: dict = {}
     for rate in rates:
         key = f'{rate:g}hz'
-        pdir = work / f'profdata_{key}'
-        r = graph_run(rate, durations[rate], work, f'prof_{key}', profile_dir=pdir)
+        pdir = work / f'profdata_{key}_{layout}'
+        r = graph_run(rate, durations[rate], work, f'prof_{key}_{layout}', profile_dir=pdir, layout=layout)
         entry: dict = {'rtf_profiled': r['rtf'], 'duration_s': durations[rate], 'status': r['status'],
                        'cpu_us_per_step_profiled': r.get('cpu_us_per_step'), 'nodes': {}}
         steps = int(round(r['sim_s'] * rate))
         period = r['lockstep_wall_s'] / max(steps, 1) if r['lockstep_wall_s'] else 0.0
-        for node in ('plant', 'waves', 'controller', 'recorder'):  # the recorder: once it uses run_node
+        for node in ('plant', 'waves', 'controller', 'recorder', 'graph'):  # graph: the composed layout's one process
             f = pdir / f'{node}.prof'
             if f.exists():
                 entry['nodes'][node] = profile_split.per_step(str(f), steps, period)
         out[key] = entry
-        shutil.rmtree(work / f'prof_{key}', ignore_errors=True)
-        print(f'  profile {key}: RTF {r["rtf"]:.3f} (profiled)', flush=True)
+        shutil.rmtree(work / f'prof_{key}_{layout}', ignore_errors=True)
+        shutil.rmtree(work / f'prof_{key}_{layout}.run', ignore_errors=True)
+        print(f'  profile {layout} {key}: RTF {r["rtf"]:.3f} (profiled)', flush=True)
     return out
 
 

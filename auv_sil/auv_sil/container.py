@@ -34,6 +34,7 @@ exits 2, with the bag closed.
 from __future__ import annotations
 
 import importlib
+import os
 import sys
 import time
 from collections.abc import Sequence
@@ -108,11 +109,22 @@ def main(argv: Sequence[str] | None = None) -> int:
             spinner.every(0.1, rec.housekeeping)
             rec.announce()
         print(f'READY graph_container {" ".join(roles)}', flush=True)
-        if 'plant' in apps:
-            code = int(apps['plant'].run())
-        else:
+        def drive() -> int:
+            if 'plant' in apps:
+                return int(apps['plant'].run())
             while not stop_requested():
                 spinner.spin_once(0.1)
+            return 0
+        profile_dir = os.environ.get('AUV_SIL_PROFILE')  # benchmarks: cProfile, as rosio.run_node
+        if not profile_dir:
+            code = drive()
+        else:
+            import cProfile
+            prof = cProfile.Profile()
+            try:
+                code = prof.runcall(drive)
+            finally:
+                prof.dump_stats(os.path.join(profile_dir, 'graph.prof'))
         # The responders answer the last state and the recorder takes it (delivery inside the
         # process is immediate; the quiet time is for writers in other processes).
         quiet = rec.drain_s if rec is not None else 0.05
