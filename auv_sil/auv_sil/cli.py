@@ -146,6 +146,48 @@ def cmd_run(args: argparse.Namespace) -> int:
     return 0 if run.status == 'ok' else 1
 
 
+def _parallel_campaign(scenarios, out: pathlib.Path, options, jobs: int, finished) -> None:
+    """``sil campaign --jobs N``: N runs at a time, each on a domain of its own, in threads.
+
+    A signal handler can only live in the main thread, so a Ctrl-C (or SIGTERM) here sets
+    the event that every ``run_graph`` polls: each stops its nodes and closes its bag as a
+    signal would, the runs not yet started are dropped, and KeyboardInterrupt goes on."""
+    import signal
+    import threading
+    from concurrent.futures import ThreadPoolExecutor, as_completed
+
+    from auv_sil.runner import run_graph
+
+    stop = threading.Event()
+
+    def one(i: int, s):
+        return i, s, run_graph(s, out / s.label, options,
+                               progress=_print_progress(f'run {i:2d}/{len(scenarios)} {s.label}'), stop=stop)
+
+    def on_term(*_a) -> None:
+        raise KeyboardInterrupt
+    old = signal.signal(signal.SIGTERM, on_term)
+    old_int = signal.getsignal(signal.SIGINT)
+    pool = ThreadPoolExecutor(max_workers=jobs, thread_name_prefix='campaign')
+    futures = [pool.submit(one, i, s) for i, s in enumerate(scenarios, 1)]
+    try:
+        for fut in as_completed(futures):
+            finished(*fut.result())
+    except BaseException:
+        stop.set()
+        for fut in futures:
+            fut.cancel()
+        raise
+    finally:
+        # the running ones stop and close their bags (stop is set on an interrupt)
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+        try:
+            pool.shutdown(wait=True)
+        finally:
+            signal.signal(signal.SIGINT, old_int)
+            signal.signal(signal.SIGTERM, old)
+
+
 def cmd_campaign(args: argparse.Namespace) -> int:
     """The paper's 18 runs through the node graph, one bag each, tables from the bags."""
     from auv_sil.experiment import paper_scenarios
@@ -159,18 +201,30 @@ def cmd_campaign(args: argparse.Namespace) -> int:
     if out.exists() and (not out.is_dir() or any(out.iterdir())):
         raise RunFailed(f'{out} already exists and is not an empty folder; a campaign never overwrites a run '
                         f'(choose another --out)')
-    rows = []
+    jobs = args.jobs
+    if isinstance(jobs, bool) or not 1 <= jobs <= 16:
+        raise RunFailed(f'--jobs {jobs} is out of range; allowed: 1 .. 16 runs at a time')
+    options = _graph_options(args)
+    done: dict[int, object] = {}  # scenario index -> ResultRow
     import time as _t
     t0 = _t.monotonic()
-    for i, s in enumerate(scenarios, 1):
+
+    def finished(i: int, s, run) -> None:
         prefix = f'run {i:2d}/{len(scenarios)} {s.label}'
-        run = run_graph(s, out / s.label, _graph_options(args), progress=_print_progress(prefix))
-        row = _graph_row(run)
-        rows.append(row)
+        done[i] = _graph_row(run)
         print(f'{prefix} {run.status}: {run.sim_s:.1f} s sim in {run.wall_s:.1f} s wall, RTF {run.rtf:.2f}'
               + (f' ({run.reason})' if run.reason else ''), flush=True)
-        rows_with_efficiency(rows)
-        write_csv(out / 'results.csv', rows)
+        part = [done[k] for k in sorted(done)]
+        rows_with_efficiency(part)
+        write_csv(out / 'results.csv', part)
+
+    if jobs == 1:
+        for i, s in enumerate(scenarios, 1):
+            run = run_graph(s, out / s.label, options, progress=_print_progress(f'run {i:2d}/{len(scenarios)} {s.label}'))
+            finished(i, s, run)
+    else:
+        _parallel_campaign(scenarios, out, options, jobs, finished)
+    rows = [done[k] for k in sorted(done)]
     rows = rows_with_efficiency(rows)
     for dist in dists:
         part = [r for r in rows if r.scenario.disturbance is dist]
@@ -365,6 +419,9 @@ def build_parser() -> argparse.ArgumentParser:
     graph_args(p)
     p.add_argument('--disturbance', choices=['both', 'feedforward', 'none'], default='feedforward')
     p.add_argument('--out', default=None, help='campaign folder (default: bags/campaign-<time>)')
+    p.add_argument('--jobs', type=int, default=1,
+                   help='runs at a time (default 1); with --layout composed, 2 on a 2-core machine give about '
+                        '1.6 times the runs per hour (each run is one single-threaded process)')
     p.set_defaults(func=cmd_campaign)
     _add_bag_commands(sub, scenario_args, graph_args)
     return parser

@@ -350,10 +350,14 @@ class _Interrupted(Exception):
 
 
 def run_graph(s: Scenario, bag_dir: pathlib.Path, options: GraphOptions | None = None, *,
-              progress: Callable[[float, float, float], None] | None = None) -> GraphRun:
+              progress: Callable[[float, float, float], None] | None = None,
+              stop: threading.Event | None = None) -> GraphRun:
     """Run scenario ``s`` through the node graph, recording to the new bag directory ``bag_dir``.
 
-    ``progress(sim_s, wall_s, rtf)`` is called as the plant reports. Raises RunFailed only
+    ``progress(sim_s, wall_s, rtf)`` is called as the plant reports. ``stop``: setting it
+    interrupts the run as a SIGINT to the runner would (the nodes are stopped, the bag
+    closed, then KeyboardInterrupt); for runs in threads, where no signal handler can be
+    installed (``sil campaign --jobs``). Raises RunFailed only
     for problems found before any process starts (output folder, executables, domain);
     a failure during the run is returned as ``status = 'failed'`` with the reason.
     """
@@ -425,6 +429,11 @@ def run_graph(s: Scenario, bag_dir: pathlib.Path, options: GraphOptions | None =
         if len(interrupted) == 1 and not stopping:  # later signals must not cut the clean-up short
             raise _Interrupted()
 
+    def _check_stop() -> None:
+        if stop is not None and stop.is_set() and not interrupted:
+            interrupted.append(signal.SIGINT)
+            raise _Interrupted()
+
     old = {sig: signal.signal(sig, on_signal) for sig in (signal.SIGINT, signal.SIGTERM)} \
         if threading.current_thread() is threading.main_thread() else {}
     try:
@@ -443,6 +452,7 @@ def run_graph(s: Scenario, bag_dir: pathlib.Path, options: GraphOptions | None =
                 start(rec_role)
                 deadline = time.monotonic() + options.startup_timeout_s
                 while not state['ready']:
+                    _check_stop()
                     if children[rec_role].proc.poll() is not None:
                         raise RunFailed(f'recorder exited with {children[rec_role].proc.returncode} before it was '
                                         f'ready: {children[rec_role].last_error or "see " + str(side / (rec_role + ".log"))}')
@@ -453,6 +463,7 @@ def run_graph(s: Scenario, bag_dir: pathlib.Path, options: GraphOptions | None =
                     start(role)
                 # Supervise until the plant is done or any node dies.
                 while True:
+                    _check_stop()
                     plant_rc = children[driver].proc.poll()
                     dead = [r for r, c in children.items() if r != driver and c.proc.poll() is not None]
                     if dead:
