@@ -28,7 +28,7 @@ from rclpy.time import Time
 from auv_plant.dds_profile import use_bench_dds_profile
 
 __all__ = ['TOPICS', 'QOS_LOCKSTEP', 'QOS_VEHICLE_IN', 'QOS_VEHICLE_OUT', 'FIN_NAMES', 'ParamError', 'StartupError', 'declare', 'stamp_to_ns',
-           'ns_to_stamp', 'set_stamp', 'LeanSpinner', 'StampClock', 'declare_clock_source', 'parse_counts', 'wait_for_matches', 'run_node', 'init_process', 'install_stop_handlers', 'STOP', 'stop_requested', 'drain_publishers']
+           'ns_to_stamp', 'set_stamp', 'LeanSpinner', 'StampClock', 'declare_clock_source', 'parse_counts', 'wait_for_matches', 'run_node', 'run_profiled', 'init_process', 'install_stop_handlers', 'STOP', 'stop_requested', 'drain_publishers']
 
 #: The topic contract (README, "Topics"). Values are the default names; every node lets
 #: them be remapped with the usual ``--ros-args -r old:=new``.
@@ -419,6 +419,20 @@ def install_stop_handlers() -> None:
         signal.signal(sig, on_stop)
 
 
+def run_profiled(fn: Callable[[], Any], name: str) -> int:
+    """``int(fn())``; with ``AUV_SIL_PROFILE`` set (the benchmarks), under cProfile, whose
+    statistics go to ``$AUV_SIL_PROFILE/<name>.prof``."""
+    profile_dir = os.environ.get('AUV_SIL_PROFILE')
+    if not profile_dir:
+        return int(fn())
+    import cProfile
+    prof = cProfile.Profile()
+    try:
+        return int(prof.runcall(fn))
+    finally:
+        prof.dump_stats(os.path.join(profile_dir, f'{name}.prof'))
+
+
 def run_node(factory: Callable[[], Any], args: Sequence[str] | None = None, *,
              drain_s: float = 5.0) -> int:
     """The ``main()`` of the bench's nodes: init, build, run, drain, clean up.
@@ -434,18 +448,9 @@ def run_node(factory: Callable[[], Any], args: Sequence[str] | None = None, *,
         return 2
     import rclpy
     app = None
-    profile_dir = os.environ.get('AUV_SIL_PROFILE')  # benchmarks: cProfile each node's run()
     try:
         app = factory()
-        if not profile_dir:
-            code = int(app.run())
-        else:
-            import cProfile
-            prof = cProfile.Profile()
-            try:
-                code = int(prof.runcall(app.run))
-            finally:
-                prof.dump_stats(os.path.join(profile_dir, f'{app.node.get_name()}.prof'))
+        code = run_profiled(app.run, app.node.get_name())
         # After a stop signal a reader may be dead and never acknowledge: drain briefly.
         drain_publishers(app.node, min(drain_s, 2.0) if stop_requested() else drain_s)
         return code

@@ -34,12 +34,11 @@ exits 2, with the bag closed.
 from __future__ import annotations
 
 import importlib
-import os
 import sys
 import time
 from collections.abc import Sequence
 
-from auv_plant.rosio import (LeanSpinner, ParamError, StartupError, drain_publishers, init_process,
+from auv_plant.rosio import (LeanSpinner, ParamError, StartupError, drain_publishers, init_process, run_profiled,
                              stop_requested)
 
 __all__ = ['ROLES', 'DEFAULT_ROLES', 'parse_roles', 'main']
@@ -115,16 +114,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             while not stop_requested():
                 spinner.spin_once(0.1)
             return 0
-        profile_dir = os.environ.get('AUV_SIL_PROFILE')  # benchmarks: cProfile, as rosio.run_node
-        if not profile_dir:
-            code = drive()
-        else:
-            import cProfile
-            prof = cProfile.Profile()
-            try:
-                code = prof.runcall(drive)
-            finally:
-                prof.dump_stats(os.path.join(profile_dir, 'graph.prof'))
+        code = run_profiled(drive, 'graph')  # AUV_SIL_PROFILE: the benchmarks' cProfile
         # The responders answer the last state and the recorder takes it (delivery inside the
         # process is immediate; the quiet time is for writers in other processes).
         quiet = rec.drain_s if rec is not None else 0.05
