@@ -160,3 +160,15 @@ def test_container_refuses_a_timer_controller_in_one_line(ros_env, tmp_path):
     assert errors == ['ERROR: controller parameter trigger = timer is not served in graph_container (one lean '
                       'spinner, no timers); allowed: trigger sample, or run controller_node on its own'], res.stderr
     assert 'Traceback' not in res.stderr
+
+
+def test_a_bad_parameter_fails_a_composed_run_in_one_line(tmp_path):
+    """The container's one ERROR line becomes the run's reason; nothing is left running."""
+    s = Scenario.from_mapping({'duration_s': 1.0, 'transient_s': 0.5})
+    run = run_graph(s, tmp_path / 'bad', GraphOptions(layout='composed', startup_timeout_s=60.0,
+                                                      extra_params={'plant': {'initial_roll_deg': 75.0}}))
+    assert run.status == 'failed'
+    assert run.reason.startswith('graph container exited with 2 before it was ready: ERROR: parameter '
+                                 'initial_roll_deg'), run.reason
+    assert 'allowed: -60 .. 60 deg' in run.reason, run.reason
+    assert run.exit_codes == {'graph': 2}

@@ -454,7 +454,8 @@ def run_graph(s: Scenario, bag_dir: pathlib.Path, options: GraphOptions | None =
                 while not state['ready']:
                     _check_stop()
                     if children[rec_role].proc.poll() is not None:
-                        raise RunFailed(f'recorder exited with {children[rec_role].proc.returncode} before it was '
+                        raise RunFailed(f'{"graph container" if composed else "recorder"} exited with '
+                                        f'{children[rec_role].proc.returncode} before it was '
                                         f'ready: {children[rec_role].last_error or "see " + str(side / (rec_role + ".log"))}')
                     if time.monotonic() > deadline:
                         raise RunFailed(f'recorder not ready within {options.startup_timeout_s:g} s')
