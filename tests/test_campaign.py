@@ -50,11 +50,18 @@ def test_two_runs_at_a_time_give_the_engine_s_runs(tmp_path, capsys):
         assert np.array_equal(cmd[:n], res.record.rate_cmd), s.label
 
 
+def _ignore_sigint() -> None:
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
 def test_ctrl_c_stops_the_runs_in_flight_closes_their_bags_and_starts_no_more(tmp_path):
+    """Started as a background job is (SIGINT ignored from its parent, so Python installs no
+    handler of its own), the campaign still takes the SIGINT."""
     out = tmp_path / 'camp'
     cmd = [sys.executable, '-m', 'auv_sil.cli', 'campaign', '--layout', 'composed', '--jobs', '2',
            '--duration', '30', '--transient', '1', '--out', str(out)]
-    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, stdin=subprocess.DEVNULL)
+    proc = subprocess.Popen(cmd, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, stdin=subprocess.DEVNULL,
+                            preexec_fn=_ignore_sigint)
     lines: list[str] = []
     reader = threading.Thread(target=lambda: lines.extend(proc.stdout), daemon=True)
     reader.start()

@@ -7,6 +7,7 @@ error in the input gets one line ``ERROR: ...`` and exit code 2; a failed run ex
 from __future__ import annotations
 
 import argparse
+import contextlib
 import pathlib
 import sys
 from collections.abc import Sequence
@@ -164,10 +165,6 @@ def _parallel_campaign(scenarios, out: pathlib.Path, options, jobs: int, finishe
         return i, s, run_graph(s, out / s.label, options,
                                progress=_print_progress(f'run {i:2d}/{len(scenarios)} {s.label}'), stop=stop)
 
-    def on_term(*_a) -> None:
-        raise KeyboardInterrupt
-    old = signal.signal(signal.SIGTERM, on_term)
-    old_int = signal.getsignal(signal.SIGINT)
     pool = ThreadPoolExecutor(max_workers=jobs, thread_name_prefix='campaign')
     futures = [pool.submit(one, i, s) for i, s in enumerate(scenarios, 1)]
     try:
@@ -179,13 +176,31 @@ def _parallel_campaign(scenarios, out: pathlib.Path, options, jobs: int, finishe
             fut.cancel()
         raise
     finally:
-        # the running ones stop and close their bags (stop is set on an interrupt)
-        signal.signal(signal.SIGINT, signal.SIG_IGN)
+        # the running ones stop and close their bags (stop is set on an interrupt); a
+        # second signal must not cut that short
+        handlers = {sig: signal.signal(sig, signal.SIG_IGN) for sig in (signal.SIGINT, signal.SIGTERM)}
         try:
             pool.shutdown(wait=True)
         finally:
-            signal.signal(signal.SIGINT, old_int)
-            signal.signal(signal.SIGTERM, old)
+            for sig, handler in handlers.items():
+                signal.signal(sig, handler)
+
+
+@contextlib.contextmanager
+def _interrupt_on_signals():
+    """SIGINT and SIGTERM raise KeyboardInterrupt while a campaign runs. Set explicitly: a
+    process started in the background inherits SIGINT ignored, and Python then installs no
+    handler of its own (``run_graph`` does the same for the run it supervises)."""
+    import signal
+
+    def on_signal(*_a) -> None:
+        raise KeyboardInterrupt
+    old = {sig: signal.signal(sig, on_signal) for sig in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield
+    finally:
+        for sig, handler in old.items():
+            signal.signal(sig, handler)
 
 
 def cmd_campaign(args: argparse.Namespace) -> int:
@@ -218,12 +233,14 @@ def cmd_campaign(args: argparse.Namespace) -> int:
         rows_with_efficiency(part)
         write_csv(out / 'results.csv', part)
 
-    if jobs == 1:
-        for i, s in enumerate(scenarios, 1):
-            run = run_graph(s, out / s.label, options, progress=_print_progress(f'run {i:2d}/{len(scenarios)} {s.label}'))
-            finished(i, s, run)
-    else:
-        _parallel_campaign(scenarios, out, options, jobs, finished)
+    with _interrupt_on_signals():
+        if jobs == 1:
+            for i, s in enumerate(scenarios, 1):
+                run = run_graph(s, out / s.label, options,
+                                progress=_print_progress(f'run {i:2d}/{len(scenarios)} {s.label}'))
+                finished(i, s, run)
+        else:
+            _parallel_campaign(scenarios, out, options, jobs, finished)
     rows = [done[k] for k in sorted(done)]
     rows = rows_with_efficiency(rows)
     for dist in dists:
