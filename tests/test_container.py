@@ -20,10 +20,9 @@ from rostest_utils import wait_for
 
 from auv_sil import engine
 from auv_sil.bag import BagReader
-from auv_sil.runner import GraphOptions, node_parameters, run_graph
+from auv_sil.runner import GraphOptions, find_executable, node_parameters, run_graph
 from auv_sil.scenario import Scenario
 from nodes.procs import finish
-from auv_sil.runner import find_executable
 
 TOPICS = ['/clock', '/auv/imu', '/auv/odom', '/auv/fins/state', '/auv/fins/cmd', '/waves/wrench',
           '/controller/state', '/waves/elevation']

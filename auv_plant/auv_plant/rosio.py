@@ -28,7 +28,7 @@ from rclpy.time import Time
 from auv_plant.dds_profile import use_bench_dds_profile
 
 __all__ = ['TOPICS', 'QOS_LOCKSTEP', 'QOS_VEHICLE_IN', 'QOS_VEHICLE_OUT', 'FIN_NAMES', 'ParamError', 'StartupError', 'declare', 'stamp_to_ns',
-           'ns_to_stamp', 'set_stamp', 'LeanSpinner', 'StampClock', 'declare_clock_source', 'parse_counts', 'wait_for_matches', 'run_node', 'run_profiled', 'init_process', 'install_stop_handlers', 'STOP', 'stop_requested', 'drain_publishers']
+           'ns_to_stamp', 'set_stamp', 'LeanSpinner', 'StampClock', 'declare_clock_source', 'parse_counts', 'wait_for_matches', 'run_node', 'run_profiled', 'spin_until_quiet', 'init_process', 'install_stop_handlers', 'STOP', 'stop_requested', 'drain_publishers']
 
 #: The topic contract (README, "Topics"). Values are the default names; every node lets
 #: them be remapped with the usual ``--ros-args -r old:=new``.
@@ -222,7 +222,7 @@ class LeanSpinner:
     rclpy's executors cost 150-200 us per idle ``spin_once`` on these machines; this costs a
     few microseconds plus the DDS wait. Timers, services and guard conditions are not
     served (lockstep nodes need none); use a normal executor where they are. Housekeeping
-    that a node does between waits can be registered with :meth:`every`.
+    that a node does between waits (and paces itself) can be hooked in with :meth:`between_waits`.
     """
 
     def __init__(self, node: Node, *, with_info: bool = False, poll_first: bool = False) -> None:
@@ -236,8 +236,7 @@ class LeanSpinner:
         costs about 1 us."""
         self._nodes: list[tuple[Node, bool]] = [(node, with_info)]
         self._poll_first = poll_first
-        self._periodic: list[list[Any]] = []  # [period_s, next_due, fn]
-        self._next_due = math.inf
+        self._hooks: list[Callable[[], Any]] = []
         self._rebuild()
 
     def add(self, node: Node, *, with_info: bool = False) -> LeanSpinner:
@@ -246,10 +245,10 @@ class LeanSpinner:
         self._rebuild()
         return self
 
-    def every(self, period_s: float, fn: Callable[[], Any]) -> None:
-        """Call ``fn()`` from :meth:`spin_once` at most every ``period_s`` seconds."""
-        self._periodic.append([period_s, time.monotonic(), fn])
-        self._next_due = min(p[1] for p in self._periodic)
+    def between_waits(self, fn: Callable[[], Any]) -> None:
+        """Call ``fn()`` at the start of every :meth:`spin_once` (``fn`` decides whether
+        anything is due, as ``RecorderNode.housekeeping`` does)."""
+        self._hooks.append(fn)
 
     def _rebuild(self) -> None:
         self._subs = [(s, info) for node, info in self._nodes for s in node.subscriptions]
@@ -261,18 +260,10 @@ class LeanSpinner:
         """Call after creating or destroying subscriptions."""
         self._rebuild()
 
-    def _run_periodic(self) -> None:
-        now = time.monotonic()
-        for entry in self._periodic:
-            if now >= entry[1]:
-                entry[1] = now + entry[0]
-                entry[2]()
-        self._next_due = min(p[1] for p in self._periodic)
-
     def spin_once(self, timeout_sec: float) -> int:
         """Wait up to ``timeout_sec`` for messages; dispatch all that are ready; return how many."""
-        if self._periodic and time.monotonic() >= self._next_due:
-            self._run_periodic()
+        for fn in self._hooks:
+            fn()
         if not self._subs:  # nothing to wait on (rcl refuses an empty wait set)
             time.sleep(max(timeout_sec, 0.0))
             return 0
@@ -303,6 +294,17 @@ class LeanSpinner:
                     cb(taken[0])
                 n += 1
         return n
+
+
+def spin_until_quiet(spin_once: Callable[[float], int], quiet_s: float, *, poll_s: float,
+                     max_s: float = math.inf) -> None:
+    """Spin until nothing has arrived for ``quiet_s`` (or ``max_s`` has passed): the drain
+    before a bag is closed."""
+    now = time.monotonic()
+    quiet_until, end = now + quiet_s, now + max_s
+    while time.monotonic() < min(quiet_until, end):
+        if spin_once(poll_s):
+            quiet_until = time.monotonic() + quiet_s
 
 
 def wait_for_matches(node: Node, publishers: dict[str, Any], required_subs: dict[str, int],

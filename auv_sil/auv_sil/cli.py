@@ -147,7 +147,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     return 0 if run.status == 'ok' else 1
 
 
-def _parallel_campaign(scenarios, out: pathlib.Path, options, jobs: int, finished) -> None:
+def _parallel_campaign(scenarios, start_run, jobs: int, finished) -> None:
     """``sil campaign --jobs N``: N runs at a time, each on a domain of its own, in threads.
 
     A signal handler can only live in the main thread, so a Ctrl-C (or SIGTERM) here sets
@@ -157,13 +157,10 @@ def _parallel_campaign(scenarios, out: pathlib.Path, options, jobs: int, finishe
     import threading
     from concurrent.futures import ThreadPoolExecutor, as_completed
 
-    from auv_sil.runner import run_graph
-
     stop = threading.Event()
 
     def one(i: int, s):
-        return i, s, run_graph(s, out / s.label, options,
-                               progress=_print_progress(f'run {i:2d}/{len(scenarios)} {s.label}'), stop=stop)
+        return i, s, start_run(i, s, stop)
 
     pool = ThreadPoolExecutor(max_workers=jobs, thread_name_prefix='campaign')
     futures = [pool.submit(one, i, s) for i, s in enumerate(scenarios, 1)]
@@ -224,10 +221,15 @@ def cmd_campaign(args: argparse.Namespace) -> int:
     import time as _t
     t0 = _t.monotonic()
 
+    def prefix(i: int, s) -> str:
+        return f'run {i:2d}/{len(scenarios)} {s.label}'
+
+    def start_run(i: int, s, stop=None):
+        return run_graph(s, out / s.label, options, progress=_print_progress(prefix(i, s)), stop=stop)
+
     def finished(i: int, s, run) -> None:
-        prefix = f'run {i:2d}/{len(scenarios)} {s.label}'
         done[i] = _graph_row(run)
-        print(f'{prefix} {run.status}: {run.sim_s:.1f} s sim in {run.wall_s:.1f} s wall, RTF {run.rtf:.2f}'
+        print(f'{prefix(i, s)} {run.status}: {run.sim_s:.1f} s sim in {run.wall_s:.1f} s wall, RTF {run.rtf:.2f}'
               + (f' ({run.reason})' if run.reason else ''), flush=True)
         part = [done[k] for k in sorted(done)]
         rows_with_efficiency(part)
@@ -236,11 +238,9 @@ def cmd_campaign(args: argparse.Namespace) -> int:
     with _interrupt_on_signals():
         if jobs == 1:
             for i, s in enumerate(scenarios, 1):
-                run = run_graph(s, out / s.label, options,
-                                progress=_print_progress(f'run {i:2d}/{len(scenarios)} {s.label}'))
-                finished(i, s, run)
+                finished(i, s, start_run(i, s))
         else:
-            _parallel_campaign(scenarios, out, options, jobs, finished)
+            _parallel_campaign(scenarios, start_run, jobs, finished)
     rows = [done[k] for k in sorted(done)]
     rows = rows_with_efficiency(rows)
     for dist in dists:

@@ -35,11 +35,10 @@ from __future__ import annotations
 
 import importlib
 import sys
-import time
 from collections.abc import Sequence
 
 from auv_plant.rosio import (LeanSpinner, ParamError, StartupError, drain_publishers, init_process, run_profiled,
-                             stop_requested)
+                             spin_until_quiet, stop_requested)
 
 __all__ = ['ROLES', 'DEFAULT_ROLES', 'parse_roles', 'main']
 
@@ -92,7 +91,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         for role in roles:
             apps[role] = _build(role)
         ctrl = apps.get('controller')
-        if ctrl is not None and getattr(ctrl, 'trigger', 'sample') != 'sample':
+        if ctrl is not None and ctrl.trigger != 'sample':
             raise ParamError('controller parameter trigger = timer is not served in graph_container (one lean '
                              'spinner, no timers); allowed: trigger sample, or run controller_node on its own')
         first = next(iter(apps.values()))
@@ -105,7 +104,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             app.spinner = spinner  # the recorder's adapt mode refreshes it when it subscribes
         rec = apps.get('recorder')
         if rec is not None:
-            spinner.every(0.1, rec.housekeeping)
+            spinner.between_waits(rec.housekeeping)  # it paces itself (0.1 s adapt, 1 s lockstep)
             rec.announce()
         print(f'READY graph_container {" ".join(roles)}', flush=True)
         def drive() -> int:
@@ -117,12 +116,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         code = run_profiled(drive, 'graph')  # AUV_SIL_PROFILE: the benchmarks' cProfile
         # The responders answer the last state and the recorder takes it (delivery inside the
         # process is immediate; the quiet time is for writers in other processes).
-        quiet = rec.drain_s if rec is not None else 0.05
-        quiet_until = time.monotonic() + quiet
-        end = time.monotonic() + 10.0
-        while time.monotonic() < min(quiet_until, end):
-            if spinner.spin_once(0.02):
-                quiet_until = time.monotonic() + quiet
+        spin_until_quiet(spinner.spin_once, rec.drain_s if rec is not None else 0.05, poll_s=0.02, max_s=10.0)
         for app in apps.values():  # readers in other processes acknowledge what was sent
             drain_publishers(app.node, 2.0 if stop_requested() else 5.0)
         return code

@@ -31,7 +31,7 @@ import time
 
 from auv_plant.cdr import stamp_ns as cdr_stamp_ns
 from auv_plant.rosio import (QOS_LOCKSTEP, TOPIC_TYPES, LeanSpinner, ParamError, StampClock, declare,
-                             declare_clock_source, run_node, stop_requested)
+                             declare_clock_source, run_node, spin_until_quiet, stop_requested)
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
@@ -187,10 +187,7 @@ class RecorderNode:
                     time.sleep(batch)
                     while spin(0.0):
                         pass
-            quiet_until = time.monotonic() + self.drain_s
-            while time.monotonic() < quiet_until:
-                if spin(0.05):
-                    quiet_until = time.monotonic() + self.drain_s
+            spin_until_quiet(spin, self.drain_s, poll_s=0.05)
         finally:
             self.writer.close()
         self.report()
