@@ -9,6 +9,7 @@
 
   <exec_depend>rclpy</exec_depend>
   <exec_depend>auv_io</exec_depend>
+  <exec_depend>auv_waves</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>auv_stab_msgs</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>

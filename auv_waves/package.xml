@@ -9,7 +9,6 @@
 
   <exec_depend>rclpy</exec_depend>
   <exec_depend>auv_io</exec_depend>
-  <exec_depend>auv_plant</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>auv_stab_msgs</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>

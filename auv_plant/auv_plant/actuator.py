@@ -17,6 +17,11 @@ Two modes (``ActuatorMode``):
   The braking keeps the invariant alpha + omega|omega|/(2 accel_max) within the stops; when
   the stop is reached inside a sub-step, that sub-step is split into a braking piece and a
   rest piece (see ``limited_substep``).
+- ``SERVO`` (the realistic vehicle, ``auv_plant.fin_actuator.FinServo``): each fin is an
+  angle servo with the first-order lag of MSS ``npsauv.m`` (time_constant), a slew-rate limit
+  (rate_max) and the angle stops (angle_max). The rate command ramps the servo's reference
+  over the period; the servo's exact piecewise motion gives the fin acceleration of each
+  plant sub-step.
 
 Whatever the mode, a non-finite command (NaN, +-inf) is read as a zero-rate command.
 
@@ -56,20 +61,28 @@ class ActuatorMode(Enum):
 
     IDEAL = 'ideal'  # seed (default): constant omegadot reaching omega_cmd at t_k + Tc, no limits
     LIMITED = 'limited'  # angle stop, rate and acceleration limits
+    SERVO = 'servo'  # the realistic vehicle: angle servo, first-order lag, rate and angle limits
 
 
 @dataclass(frozen=True)
 class ActuatorParams:
     """Fin actuator parameters (module docstring gives the sources)."""
 
-    mode: ActuatorMode = param(ActuatorMode.IDEAL, doc='fin actuator model: ideal (the seed: no limits) '
-                               'or limited (angle, rate, acceleration limits)', source='seed [49]')
+    mode: ActuatorMode = param(ActuatorMode.IDEAL, doc='fin actuator model: ideal (the seed: no limits), '
+                               'limited (angle, rate, acceleration limits) or servo (first-order lag '
+                               'with rate and angle limits, auv_plant.fin_actuator)', source='seed [49]')
     angle_max: float = param(math.radians(20.0), unit='rad', low=0.0, high=0.5 * math.pi, low_open=True,
                              doc='fin angle stop', source='MSS npsauv.m: 20 deg')
     rate_max: float = param(math.radians(60.0), unit='rad/s', low=0.0, high=100.0, low_open=True,
-                            doc='fin rate limit', source='ASSUMPTION: no published figure (60 deg/s)')
+                            doc='fin rate limit (limited and servo modes)',
+                            source='ASSUMPTION: 60 deg/s (no published fin rate for NPS AUV II, REMUS, Iver '
+                                   'or Bluefin; docs/realistic-vehicle.md, sensitivity in docs/results.md)')
     accel_max: float = param(math.radians(60.0) / 0.1, unit='rad/s^2', low=0.0, high=1.0e4, low_open=True,
-                             doc='fin acceleration limit', source='rate_max / T, T = 0.1 s of MSS npsauv.m')
+                             doc='fin acceleration limit (limited mode)',
+                             source='rate_max / T, T = 0.1 s of MSS npsauv.m')
+    time_constant: float = param(0.1, unit='s', low=0.0, high=10.0, low_open=True,
+                                 doc='time constant T of the first-order fin servo lag (servo mode)',
+                                 source='MSS npsauv.m: T_actuator = 0.1 s (first-order lag)')
 
     def validate(self) -> ActuatorParams:
         """Check every field; raise ``PlantParamError`` (one line) on the first bad one."""

@@ -40,7 +40,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from auv_io.spec import param
+from auv_io.spec import derived, param
+from auv_plant.actuator import ActuatorParams
 from auv_plant.params import PlantInputError, check_named_fields
 
 __all__ = [
@@ -61,19 +62,18 @@ _DEG = math.pi / 180.0
 class FinServoParams:
     """Fin servo of the realistic vehicle (per fin; all four alike)."""
 
-    angle_max: float = param(
-        20.0 * _DEG, unit='rad', low=0.0, high=0.5 * math.pi, low_open=True,
-        doc='fin angle stop +-angle_max (the reference is clipped to it)',
-        source='MSS npsauv.m: max_u = deg2rad(20) for stern and bow planes')
-    time_constant: float = param(
-        0.1, unit='s', low=0.0, high=10.0, low_open=True,
-        doc='time constant T of the first-order servo lag',
-        source='MSS npsauv.m: T_actuator = 0.1 s (first-order lag)')
-    rate_max: float = param(
-        60.0 * _DEG, unit='rad/s', low=0.0, high=100.0, low_open=True,
-        doc='fin slew-rate limit',
-        source='ASSUMPTION: 60 deg/s (no published fin rate for NPS AUV II, REMUS, Iver or '
-               'Bluefin; the same value as ActuatorParams.rate_max)')
+    # One place for each number: the servo's limits and lag are the plant actuator's
+    # (ActuatorParams, used by the plant's SERVO mode).
+    angle_max: float = derived(ActuatorParams, 'angle_max',
+                               doc='fin angle stop +-angle_max (the reference is clipped to it)')
+    time_constant: float = derived(ActuatorParams, 'time_constant')
+    rate_max: float = derived(ActuatorParams, 'rate_max', doc='fin slew-rate limit')
+
+    @staticmethod
+    def of(actuator: ActuatorParams) -> FinServoParams:
+        """The servo of a plant actuator's parameters (its angle_max, time_constant, rate_max)."""
+        return FinServoParams(angle_max=actuator.angle_max, time_constant=actuator.time_constant,
+                              rate_max=actuator.rate_max)
 
     def validate(self) -> FinServoParams:
         """Check every field; raise ``PlantParamError`` (one line) on the first bad one."""

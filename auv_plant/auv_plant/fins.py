@@ -45,6 +45,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from auv_io.spec import param
 from auv_plant.params import check_range
 
 __all__ = [
@@ -105,7 +106,10 @@ class FinParams:
     L_f: float = 2.0  # pitching righting arm (m), Table I
     J: float | None = None  # added moment of inertia about the shaft (kg m^2); None: derive
     d: float | None = None  # shaft to added-mass force distance (m); None: derive
-    steady_lift: bool = False  # add (rho/2) U^2 S C_L(alpha) (reading 14); seed: off
+    steady_lift: bool = param(False, doc='add each fin\'s steady lift (rho/2) U^2 S C_L(alpha) at '
+                              'speed (reading 14) to the seed\'s flapping terms',
+                              source='seed: off (its fins are zero-speed flapping plates); the '
+                                     'realistic preset turns it on (reading 14)')
     lift_slope: float | None = None  # C_L slope (1/rad); None: Whicker & Fehlner 1958
     shaft_forward: bool = True  # shaft forward of mid-chord: lift sign of a positive angle
 

@@ -36,6 +36,7 @@ from numpy.typing import ArrayLike, NDArray
 from auv_io.spec import check_fields, param
 from auv_plant import plant_jit
 from auv_plant.actuator import ActuatorMode, ActuatorParams, limited_substep
+from auv_plant.fin_actuator import FinServo, FinServoParams
 from auv_plant.fins import FinParams, fin_wrench
 from auv_io.jit import COMPILED
 from auv_plant.params import PlantInputError, PlantParamError, VehicleParams, check_range
@@ -206,7 +207,10 @@ class Plant:
         compiled: bool = COMPILED,
     ) -> None:
         self._params = (params if params is not None else PlantParams()).validate()
-        self._compiled = bool(compiled)
+        # The servo mode steps through Python (its exact piecewise servo motion is
+        # auv_plant.fin_actuator.FinServo); the other modes use the compiled kernel.
+        self._servo_mode = self._params.actuator.mode is ActuatorMode.SERVO
+        self._compiled = bool(compiled) and not self._servo_mode
         self._precompute()
         self._tc_cache: tuple[float, int] = (-1.0, 0)
         self.reset(eta0=eta0, nu0=nu0, alpha0=alpha0, omega0=omega0)
@@ -279,10 +283,15 @@ class Plant:
         nu = _vec('nu0', nu0, 6)
         al = _vec('alpha0', alpha0, 4)
         om = _vec('omega0', omega0, 4)
-        if self._limited:
+        if self._limited or self._servo_mode:
             for i in range(4):
                 check_range(f'alpha0[{i}]', al[i], -self._amax, self._amax, unit='rad')
                 check_range(f'omega0[{i}]', om[i], -self._wmax, self._wmax, unit='rad/s')
+        if self._servo_mode:
+            if any(om):
+                raise PlantInputError(f'omega0 = {om!r}: allowed zero in the servo actuator mode '
+                                      '(a first-order servo at rest on its reference)')
+            self._servo = FinServo(FinServoParams.of(self._params.actuator), alpha0=al)
         nu[0] = self._params.vehicle.U0
         self._x = eta + nu[1:]  # n e d phi theta psi v w p q r
         self._al = al
@@ -441,7 +450,23 @@ class Plant:
         fz_acc = fk_acc = fm_acc = 0.0
         al, om = self._al, self._om
         limited = self._limited
-        if limited:
+        if self._servo_mode:
+            servo = self._servo
+            servo.command_rate((c0, c1, c2, c3), tc)
+            for j in range(n_sub):
+                # the servo's exact motion over the sub-step gives each fin's (constant)
+                # acceleration for the RK4 of the body and the flapping terms; the fin state
+                # is then the servo's own (the RK4's fin angle differs by O(h^3))
+                a_new, w_new = servo.advance(h)
+                acc_u = [(w_new[0] - om[0]) / h, (w_new[1] - om[1]) / h, (w_new[2] - om[2]) / h,
+                         (w_new[3] - om[3]) / h]
+                fz, fk, fm = self._rk4(h, acc_u, cv, cp, cr, cw, cq)
+                al[:] = a_new
+                om[:] = w_new
+                fz_acc += fz
+                fk_acc += fk
+                fm_acc += fm
+        elif limited:
             wmax, acc = self._wmax, self._accmax
             safe = self._alpha_safe
             refs = [wmax if c > wmax else (-wmax if c < -wmax else c) for c in (c0, c1, c2, c3)]
@@ -449,7 +474,7 @@ class Plant:
         else:
             acc_u = [(c0 - om[0]) / tc, (c1 - om[1]) / tc, (c2 - om[2]) / tc,
                      (c3 - om[3]) / tc]
-        for j in range(n_sub):
+        for j in range(0 if self._servo_mode else n_sub):
             if limited:
                 t_rem = tc - j * h
                 b0, b1, b2, b3 = al

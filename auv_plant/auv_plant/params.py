@@ -83,28 +83,18 @@ def check_named_fields(obj: object) -> None:
                 check_value(f'{prefix}{name}[{i}]', item, spec, float, error=PlantParamError)
 
 
-@dataclass(frozen=True, kw_only=True)
-class Lockstep:
-    """The simulated clock the plant owns: the lockstep (control) rate and the record length.
-
-    The control rate is every node's (plant, waves, controller); the controller's sample
-    period ``ControllerParams.T`` derives from it.
-    """
-
-    control_rate_hz: float = param(1000.0, unit='Hz', low=0.0, high=1000.0, low_open=True,
-                                   doc='lockstep and control rate 1/Tc', source='seed [49]: T = 1 ms')
-    duration_s: float = param(200.0, unit='s', low=0.0, high=1.0e6,
-                              doc='simulated time to run (the plant node: then exit; 0 = until stopped)',
-                              source='docs/model.md section 11: 200 s records')
+# The lockstep clock is every node's (plant, waves, controller): its parameters live in
+# auv_io.timing, so that the wave package needs nothing of the plant's.
+from auv_io.timing import Lockstep  # noqa: E402  (re-exported)
+from auv_io.timing import check_lockstep as _check_lockstep  # noqa: E402
 
 
 def check_lockstep(control_rate_hz: float, plant_step_s: float) -> None:
     """Raise ``PlantParamError`` unless 1/control_rate_hz is a whole number of plant steps."""
-    ratio = 1.0 / (control_rate_hz * plant_step_s)
-    if ratio < 1.0 - 1e-9 or abs(ratio - round(ratio)) > 1e-9 * ratio:
-        raise PlantParamError(
-            f'control_rate_hz = {control_rate_hz:g}: allowed 1/(n plant_step_s), n = 1, 2, ... (Hz; '
-            f'plant_step_s = {plant_step_s:g} s: e.g. 1000, 500, 100 Hz)')
+    try:
+        _check_lockstep(control_rate_hz, plant_step_s)
+    except ValueError as err:
+        raise PlantParamError(str(err)) from None
 
 
 @dataclass(frozen=True, kw_only=True)

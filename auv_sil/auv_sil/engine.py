@@ -30,6 +30,7 @@ from auv_controller.controller import IntegratedController
 from auv_controller.params import ModelTerms
 from auv_io.frames import roll_pitch_via_rep103 as roll_pitch
 from auv_plant.model import Plant
+from auv_plant.sensing import Sensing
 from auv_waves.loads import HullWaveLoads
 from auv_waves.motion import BackwardDifference
 
@@ -47,6 +48,7 @@ class Cores:
     waves: HullWaveLoads
     controller: IntegratedController
     motion: BackwardDifference
+    sensing: Sensing
 
 
 def build_cores(s: Scenario, *, compiled: bool | None = None) -> Cores:
@@ -61,8 +63,10 @@ def build_cores(s: Scenario, *, compiled: bool | None = None) -> Cores:
                                  math.radians(s.initial_pitch_deg), 0.0], **kw)
     waves = HullWaveLoads(p.waves, s.control_period, **kw)
     controller = IntegratedController(p.controller, p.plant.vehicle, p.plant.fins, **kw)
+    # the sensed state from the same models, seed, tick and sea as the plant node's
+    sensing = Sensing(p.sensing, tick=s.control_period, seed=s.seed, sea=waves.sea)
     return Cores(plant=plant, waves=waves, controller=controller,
-                 motion=BackwardDifference(s.control_period))
+                 motion=BackwardDifference(s.control_period), sensing=sensing)
 
 
 @dataclass
@@ -97,7 +101,8 @@ class RunResult:
 
 
 def _fusable(cores: Cores) -> bool:
-    return cores.plant.compiled and cores.waves.compiled and cores.controller.compiled
+    return (cores.plant.compiled and cores.waves.compiled and cores.controller.compiled
+            and not cores.sensing.realistic)
 
 
 def run(s: Scenario, *, record: bool = False, fused: bool | None = None,
@@ -117,6 +122,7 @@ def run(s: Scenario, *, record: bool = False, fused: bool | None = None,
     if fused:
         return _run_fused(s, cores, record)
     plant, waves, controller, motion = cores.plant, cores.waves, cores.controller, cores.motion
+    sense = cores.sensing.sense
     n, tc = s.n_steps, s.control_period
     phi_log = np.empty(n)
     theta_log = np.empty(n)
@@ -134,12 +140,14 @@ def run(s: Scenario, *, record: bool = False, fused: bool | None = None,
         theta_log[k] = eta[4]
         accel = motion.update(nu)
         wave = waves.wrench(t, eta, nu, accel)
-        phi, theta = roll_pitch(eta[3], eta[4], eta[5])  # as the controller reads the IMU quaternion
+        sn = sense(k, x)  # what the plant node publishes: the IMU and the fin state of t_k
+        phi, theta = roll_pitch(*sn.euler)  # as the controller reads the IMU quaternion
+        p_m, q_m, r_m = sn.rates
         if coupled:
-            out = controller.step(t, phi, theta, nu[3], nu[4], nu[5], alpha, omega, wave_prev,
+            out = controller.step(t, phi, theta, p_m, q_m, r_m, sn.fin_angle, sn.fin_rate, wave_prev,
                                   v=nu[1], w=nu[2], vdot=accel[1], wdot=accel[2], rdot=accel[5])
         else:
-            out = controller.step(t, phi, theta, nu[3], nu[4], nu[5], alpha, omega, wave_prev)
+            out = controller.step(t, phi, theta, p_m, q_m, r_m, sn.fin_angle, sn.fin_rate, wave_prev)
         plant.step(out.omega_cmd, wave, tc)
         if record:
             k_log[k], m_log[k] = wave[3], wave[4]
@@ -155,7 +163,7 @@ def _run_fused(s: Scenario, cores: Cores, record: bool) -> RunResult:
     from auv_sil import engine_jit  # numba compiles (or loads from its cache) on first use
 
     if not _fusable(cores):
-        raise ValueError('the fused engine needs compiled cores (AUV_SIL_CORES is reference)')
+        raise ValueError('the fused engine needs compiled cores (AUV_SIL_CORES is reference) and ideal sensors')
     plant, waves, controller = cores.plant, cores.waves, cores.controller
     n, tc = s.n_steps, s.control_period
     n_sub = 1 if tc == plant.params.h else plant._substeps(tc)

@@ -45,14 +45,17 @@ from auv_io.spec import check_fields, derived, format_value, param, parse_field
 from auv_plant.actuator import ActuatorMode, ActuatorParams
 from auv_plant.fins import FinParams
 from auv_plant.model import PlantParams
+from auv_plant.fin_actuator import FinEncoderParams
 from auv_plant.params import InitialCondition, Lockstep, PlantParamError, VehicleParams, check_lockstep
+from auv_plant.sensing import SensingParams, SensorMode
+from auv_plant.sensors import DepthParams, DvlParams, ImuParams
 from auv_waves.loads import check_size as check_wave_size
 from auv_waves.params import DepthReference, MomentArms, WaveError, WaveParams
 
 from auv_sil.errors import ScenarioError
 
 __all__ = ['Scenario', 'ScenarioError', 'CoreParams', 'core_params', 'ControlMode', 'Disturbance',
-           'ActuatorMode', 'MomentArms', 'ModelTerms', 'DepthReference', 'STATISTICS_FRACTION']
+           'ActuatorMode', 'MomentArms', 'ModelTerms', 'DepthReference', 'SensorMode', 'STATISTICS_FRACTION']
 
 #: The paper's experiment grid (section 6).
 PAPER_DEPTHS_M = (5.0, 10.0)
@@ -88,6 +91,23 @@ class Scenario:
     # --- vehicle and fins
     speed: float = derived(VehicleParams, 'U0')
     actuator: ActuatorMode = derived(ActuatorParams, 'mode')
+    fin_angle_max: float = derived(ActuatorParams, 'angle_max')
+    fin_rate_max: float = derived(ActuatorParams, 'rate_max')
+    fin_accel_max: float = derived(ActuatorParams, 'accel_max')
+    fin_time_constant: float = derived(ActuatorParams, 'time_constant')
+    steady_lift: bool = derived(FinParams, 'steady_lift')
+    # --- sensors (the realistic vehicle; docs/realistic-vehicle.md)
+    sensors: SensorMode = derived(SensingParams, 'mode')
+    gyro_noise_density: float = derived(ImuParams, 'gyro_noise_density')
+    gyro_bias_instability: float = derived(ImuParams, 'gyro_bias_instability')
+    roll_pitch_accuracy: float = derived(ImuParams, 'roll_pitch_accuracy')
+    attitude_white_std: float = derived(ImuParams, 'attitude_white_std')
+    dvl_rate_hz: float = derived(DvlParams, 'rate_hz')
+    dvl_noise_floor: float = derived(DvlParams, 'noise_floor')
+    dvl_noise_fraction: float = derived(DvlParams, 'noise_fraction')
+    dvl_latency: float = derived(DvlParams, 'latency')
+    depth_noise_std: float = derived(DepthParams, 'noise_std')
+    encoder_bits: int = derived(FinEncoderParams, 'bits')
     initial_roll_deg: float = derived(InitialCondition, 'initial_roll_deg')
     initial_pitch_deg: float = derived(InitialCondition, 'initial_pitch_deg')
     # --- timing
@@ -124,6 +144,8 @@ class Scenario:
         extra = ''.join(f'_{value.name.lower()}' for value, default in
                         ((self.model_terms, ModelTerms.FULL), (self.depth_reference, DepthReference.NOMINAL))
                         if value is not default)
+        if self.preset != 'paper':
+            extra += f'_{self.preset}'
         return (f'd{self.depth_m:02.0f}_g{self.encounter_deg:03.0f}_{self.mode.name.lower()}_{dist}'
                 f'_s{self.seed}{extra}')
 
@@ -192,6 +214,7 @@ class Scenario:
             check_wave_size(params.waves)
             params.plant.validate()
             params.controller.validate()
+            params.sensing.validate(self.control_period)
         except (WaveError, PlantParamError, ControllerError) as err:
             raise ScenarioError(str(err)) from err
         from auv_sil.presets import check_name  # local: presets import this module
@@ -208,12 +231,15 @@ class CoreParams:
     plant: PlantParams
     controller: ControllerParams
     initial: InitialCondition
+    sensing: SensingParams
 
 
 def core_params(s: Scenario) -> CoreParams:
     """Map a scenario onto the wave, plant and controller parameters (one place only)."""
     vehicle = VehicleParams(U0=s.speed)
-    plant = PlantParams(vehicle=vehicle, fins=FinParams(), actuator=ActuatorParams(mode=s.actuator),
+    actuator = ActuatorParams(mode=s.actuator, angle_max=s.fin_angle_max, rate_max=s.fin_rate_max,
+                              accel_max=s.fin_accel_max, time_constant=s.fin_time_constant)
+    plant = PlantParams(vehicle=vehicle, fins=FinParams(steady_lift=s.steady_lift), actuator=actuator,
                         h=s.plant_step_s)
     waves = WaveParams(H13=s.H13, T1=s.T1, n_components=s.n_components, seed=s.seed,
                        encounter_deg=s.encounter_deg, speed=s.speed, moment_arms=s.moment_arms,
@@ -221,7 +247,17 @@ def core_params(s: Scenario) -> CoreParams:
                        rho=vehicle.rho, g=vehicle.g)
     controller = ControllerParams(mode=s.mode, disturbance=s.disturbance, T=s.control_period,
                                   model_terms=s.model_terms)
-    return CoreParams(waves=waves, plant=plant, controller=controller,
+    rate = s.control_rate_hz  # the IMU and the fin encoder report at the control rate
+    sensing = SensingParams(
+        mode=s.sensors,
+        imu=ImuParams(rate_hz=rate, gyro_noise_density=s.gyro_noise_density,
+                      gyro_bias_instability=s.gyro_bias_instability,
+                      roll_pitch_accuracy=s.roll_pitch_accuracy, attitude_white_std=s.attitude_white_std),
+        dvl=DvlParams(rate_hz=s.dvl_rate_hz, noise_floor=s.dvl_noise_floor,
+                      noise_fraction=s.dvl_noise_fraction, latency=s.dvl_latency),
+        depth=DepthParams(noise_std=s.depth_noise_std),
+        encoder=FinEncoderParams(bits=s.encoder_bits, rate_hz=rate))
+    return CoreParams(waves=waves, plant=plant, controller=controller, sensing=sensing,
                       initial=InitialCondition(depth_m=s.depth_m, initial_roll_deg=s.initial_roll_deg,
                                                initial_pitch_deg=s.initial_pitch_deg))
 

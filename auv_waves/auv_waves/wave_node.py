@@ -18,7 +18,7 @@ from auv_io.contract import QOS_LOCKSTEP, TOPICS
 from auv_io.errors import ParamError
 from auv_io.lifecycle import run_node, stop_requested
 from auv_io.params import declare, declare_clock_source, declare_field, parse_counts
-from auv_plant.params import Lockstep
+from auv_io.timing import Lockstep
 from auv_io.spin import LeanSpinner, StampClock, wait_for_matches
 from auv_stab_msgs.msg import WaveElevation
 from geometry_msgs.msg import WrenchStamped
