@@ -114,7 +114,11 @@ class ControllerNode:
         # Inputs are taken as serialized bytes and decoded with struct (auv_io.cdr).
         node.create_subscription(Imu, self.topics['imu'], self._on_imu, qos, raw=True)
         node.create_subscription(JointState, self.topics['fins_state'], self._on_fins, qos, raw=True)
-        node.create_subscription(WrenchStamped, self.topics['wrench'], self._on_wrench, qos, raw=True)
+        # Only what the configuration needs: the wave wrench in feedforward mode, the
+        # odometry (ground truth in SIL) for model_terms paper / full. The realistic preset
+        # needs neither: IMU and fin state only (a vehicle's drivers).
+        if self.feedforward:
+            node.create_subscription(WrenchStamped, self.topics['wrench'], self._on_wrench, qos, raw=True)
         if self.coupled:
             node.create_subscription(Odometry, self.topics['odom'], self._on_odom, qos, raw=True)
         self.clock = StampClock(node, declare_clock_source(node))

@@ -2,7 +2,11 @@
 
 Lockstep protocol (docs/conventions.md and docs/graph.md), per control period k:
 
-1. publish ``/auv/odom``, ``/auv/imu``, ``/auv/fins/state`` stamped t_k, then ``/clock`` = t_k;
+1. publish ``/auv/odom`` (ground truth), ``/auv/imu``, ``/auv/fins/state`` stamped t_k, the DVL
+   pings and depth readings released at t_k (``/auv/dvl``, ``/auv/depth``: realistic sensors
+   only, stamped at their measurement), then ``/clock`` = t_k. What the IMU, fin state, DVL
+   and depth carry is the sensed state (``auv_plant.sensing.Sensing``): the true state with
+   ``sensors: ideal`` (the seed), the sensor models with ``sensors: realistic``;
 2. wait until it holds the ``/auv/fins/cmd`` and the ``/waves/wrench`` stamped t_k (each
    node replies to the state of t_k; the controller's feedforward uses the wrench of
    t_{k-1}, so no sequential hop is added);
@@ -24,7 +28,7 @@ import time
 
 import rclpy
 from auv_stab_msgs.msg import FinRateCommand
-from geometry_msgs.msg import WrenchStamped
+from geometry_msgs.msg import PoseWithCovarianceStamped, TwistWithCovarianceStamped, WrenchStamped
 from nav_msgs.msg import Odometry
 from rclpy.node import Node
 from rclpy.qos import QoSProfile
@@ -32,7 +36,12 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Imu, JointState
 
 from auv_plant.actuator import ActuatorParams
+from auv_plant.fin_actuator import FinEncoderParams
 from auv_plant.fins import FinParams
+from auv_plant.sensing import Sensing, SensingParams, SensorMode, sensing_fields
+from auv_plant.sensors import DepthParams, DvlParams, ImuParams, twist_covariance_flu
+from auv_waves.params import WaveError, WaveParams
+from auv_waves.sea import sea_from_params
 from auv_io.frames import frd_flu3, frd_flu6, ned_enu3, quaternion_enu_from_euler_ned
 from auv_plant.model import Plant, PlantParams
 from auv_plant.params import InitialCondition, Lockstep, PlantError, VehicleParams, check_lockstep
@@ -71,6 +80,7 @@ class PlantNode:
                              f'shallower hull breaks the surface)')
         speed = declare_field(node, VehicleParams, 'U0', name='speed')
         actuator = ActuatorParams(
+            time_constant=declare_field(node, ActuatorParams, 'time_constant', name='actuator.time_constant_s'),
             mode=declare_field(node, ActuatorParams, 'mode', name='actuator.mode'),
             angle_max=declare_field(node, ActuatorParams, 'angle_max', name='actuator.angle_max_deg', scale=deg,
                                     unit='deg'),
@@ -88,25 +98,45 @@ class PlantNode:
         self.wait_cmd = d('lockstep_controller', True, 'wait for /auv/fins/cmd each step (false: zero command)')
         self.progress_s = d('progress_interval_s', 0.0, 'print a progress line every this much sim time '
                             '(0: never)', unit='s', low=0.0, high=1.0e6)
+        steady_lift = declare_field(node, FinParams, 'steady_lift', name='fins.steady_lift')
+        sensing = self._declare_sensing(rate)
         required = d('required_subscribers', [''], 'TOPIC=COUNT readers to wait for before step 0')
         self.required = parse_counts(required, 'required_subscribers')
 
         try:
             check_lockstep(rate, h)
-            params = PlantParams(vehicle=VehicleParams(U0=speed), fins=FinParams(), actuator=actuator,
-                                 h=h).validate()
+            params = PlantParams(vehicle=VehicleParams(U0=speed), fins=FinParams(steady_lift=steady_lift),
+                                 actuator=actuator, h=h).validate()
+            sensing.validate(1.0 / rate)
         except PlantError as err:
             raise ParamError(str(err)) from err
         self.tc = 1.0 / rate
         self.tc_ns = int(round(1e9 / rate))
         self.plant = Plant(params, eta0=initial.eta0())
         self.g = params.vehicle.g
+        self.realistic = sensing.mode is SensorMode.REALISTIC
+        sea = None
+        if self.realistic:  # the DVL's orbital velocity and the depth sensor's wave head
+            try:
+                waves = WaveParams(**self._sea_fields, speed=speed, rho=params.vehicle.rho, g=params.vehicle.g)
+                waves.validate()
+            except WaveError as err:
+                raise ParamError(str(err)) from err
+            sea = sea_from_params(waves)
+        self.sensing = Sensing(sensing, tick=self.tc, seed=self._seed, sea=sea)
+        self.dvl_angular_variance = sensing.dvl.angular_variance
+        self.depth_variance = sensing.depth.noise_std ** 2
 
         qos = lockstep_qos
         self.pub_clock = node.create_publisher(Clock, self.topics['clock'], qos)
         self.pub_imu = node.create_publisher(Imu, self.topics['imu'], qos)
         self.pub_odom = node.create_publisher(Odometry, self.topics['odom'], qos)
         self.pub_fins = node.create_publisher(JointState, self.topics['fins_state'], qos)
+        if self.realistic:
+            self.pub_dvl = node.create_publisher(TwistWithCovarianceStamped, self.topics['dvl'], qos)
+            self.pub_depth = node.create_publisher(PoseWithCovarianceStamped, self.topics['depth'], qos)
+            self.enc_dvl = cdr.twist_covariance_encoder('base_link')
+            self.enc_depth = cdr.pose_covariance_encoder('world')
         self._cmd: dict[int, tuple[float, ...]] = {}
         self._wrench: dict[int, list[float]] = {}
         # Inputs are taken as serialized bytes and decoded with struct (auv_io.cdr): the
@@ -126,6 +156,27 @@ class PlantNode:
         self.enc_fins = cdr.joint_state_encoder(FIN_NAMES, 'base_link')
         self.enc_clock = cdr.clock_encoder()
 
+    def _declare_sensing(self, rate: float) -> SensingParams:
+        """Declare the sensor models' parameters (``sensors``, ``imu.*``, ``dvl.*``,
+        ``depth.*``, ``encoder.*``: specs from the cores) and the sea the DVL and the depth
+        sensor see (``sea.*``, as the wave node's; ``seed`` also seeds the sensor noise).
+        The IMU and the encoder report at the control rate (not declared)."""
+        node = self.node
+        mode = declare_field(node, SensingParams, 'mode', name='sensors')
+        parts: dict[str, dict[str, object]] = {'imu': {}, 'dvl': {}, 'depth': {}, 'encoder': {}}
+        for name, (cls, fld) in sensing_fields().items():
+            if fld == 'rate_hz' and cls in (ImuParams, FinEncoderParams):
+                parts[name.split('.')[0]][fld] = rate
+                continue
+            parts[name.split('.')[0]][fld] = declare_field(node, cls, fld, name=name)
+        self._seed = declare_field(node, WaveParams, 'seed', description='scenario seed: the sensor '
+                                   'noise streams and the sea of the DVL and depth sensor (as the wave node\'s)')
+        self._sea_fields = {fld: declare_field(node, WaveParams, fld, name=f'sea.{fld}')
+                            for fld in ('H13', 'T1', 'n_components', 'encounter_deg', 'heading_deg')}
+        self._sea_fields['seed'] = self._seed
+        return SensingParams(mode=mode, imu=ImuParams(**parts['imu']), dvl=DvlParams(**parts['dvl']),
+                             depth=DepthParams(**parts['depth']), encoder=FinEncoderParams(**parts['encoder']))
+
     # ------------------------------------------------------------------ inputs
     def _on_cmd(self, data: bytes) -> None:
         t_ns, rate = cdr.decode_fin_rate(data)
@@ -142,14 +193,28 @@ class PlantNode:
         p = self.plant
         x = p.state_list()
         n, e, d, phi, theta, psi, u, v, w, pr, qr, rr = x[:12]
-        alpha, omega = x[12:16], x[16:20]
+        sensed = self.sensing.sense(t_ns // self.tc_ns, x)
         quat = quaternion_enu_from_euler_ned(phi, theta, psi)
         ang = frd_flu3((pr, qr, rr))  # body FRD -> FLU
         self.pub_odom.publish(self.enc_odom.encode(t_ns, ned_enu3((n, e, d)) + quat,  # NED -> ENU
                                                    frd_flu3((u, v, w)) + ang))
-        self.pub_fins.publish(self.enc_fins.encode(t_ns, alpha, omega))
-        accel = self._specific_force(phi, theta, u, v, w, pr, qr, rr)
+        self.pub_fins.publish(self.enc_fins.encode(t_ns, sensed.fin_angle, sensed.fin_rate))
+        accel = self._specific_force(phi, theta, u, v, w, pr, qr, rr)  # not modelled: the true one
+        if self.realistic:
+            quat = quaternion_enu_from_euler_ned(*sensed.euler)
+            ang = frd_flu3(sensed.rates)
         self.pub_imu.publish(self.enc_imu.encode(t_ns, quat, ang, frd_flu3(accel)))
+        for ping in sensed.dvl:  # body FRD -> FLU, with its covariance
+            self.pub_dvl.publish(self.enc_dvl.encode(
+                ping.stamp_ns, frd_flu3(ping.velocity) + (0.0, 0.0, 0.0),
+                twist_covariance_flu(ping.covariance, self.dvl_angular_variance) if ping.valid
+                else [-1.0] + [0.0] * 35))
+        for reading in sensed.depth:  # position z = -depth (ENU up); only z is measured
+            cov = [0.0] * 36
+            cov[0] = cov[7] = cov[21] = cov[28] = cov[35] = -1.0
+            cov[14] = self.depth_variance
+            self.pub_depth.publish(self.enc_depth.encode(
+                reading.stamp_ns, (0.0, 0.0, -reading.depth, 0.0, 0.0, 0.0, 1.0), cov))
         self.pub_clock.publish(self.enc_clock.encode(t_ns))
         self.clock.set(t_ns)
 
@@ -197,8 +262,12 @@ class PlantNode:
         """Wait for the graph, then run the lockstep until ``duration_s`` (0: forever)."""
         node = self.node
         subs_needed = {self.topics['fins_cmd']: 1 if self.wait_cmd else 0, self.topics['wrench']: 1 if self.wait_waves else 0}
-        wait_for_matches(node, {self.topics[k]: getattr(self, 'pub_' + k) for k in ('clock', 'imu', 'odom')}
-                         | {self.topics['fins_state']: self.pub_fins}, self.required,
+        pubs = {self.topics[k]: getattr(self, 'pub_' + k) for k in ('clock', 'imu', 'odom')}
+        pubs[self.topics['fins_state']] = self.pub_fins
+        if self.realistic:
+            pubs[self.topics['dvl']] = self.pub_dvl
+            pubs[self.topics['depth']] = self.pub_depth
+        wait_for_matches(node, pubs, self.required,
                          {self.topics['fins_cmd']: self.sub_cmd, self.topics['wrench']: self.sub_wrench}, subs_needed,
                          self.startup_timeout, spin=self.spinner.spin_once)
         self._last_cmd, self._last_wrench = [0.0] * 4, [0.0] * 6

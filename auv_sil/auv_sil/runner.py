@@ -37,6 +37,8 @@ from dataclasses import dataclass, field
 import yaml
 
 from auv_controller.params import ModelTerms
+from auv_plant.sensing import SensingParams, SensorMode, sensing_fields
+from auv_waves.params import WaveParams
 from auv_io.dds_profile import use_bench_dds_profile
 
 from auv_io.spec import Spec, check_value
@@ -132,6 +134,23 @@ class GraphRun:
 
 
 # ---------------------------------------------------------------------- configuration
+def _sensing_parameters(sensing: SensingParams, waves: WaveParams) -> dict[str, object]:
+    """The plant node's sensor parameters (``sensors``, ``imu.*``, ``dvl.*``, ``depth.*``,
+    ``encoder.*``) and the sea its DVL and depth sensor see (``seed``, ``sea.*``)."""
+    out: dict[str, object] = {'sensors': sensing.mode.value, 'seed': int(waves.seed)}
+    parts = {'imu': sensing.imu, 'dvl': sensing.dvl, 'depth': sensing.depth, 'encoder': sensing.encoder}
+    for name, (cls, fld) in sensing_fields().items():
+        if fld == 'rate_hz' and name.split('.')[0] in ('imu', 'encoder'):
+            continue  # the control rate
+        value = getattr(parts[name.split('.')[0]], fld)
+        out[name] = value if isinstance(value, (bool, int)) else float(value)
+    for fld in ('H13', 'n_components', 'encounter_deg', 'heading_deg'):
+        value = getattr(waves, fld)
+        out[f'sea.{fld}'] = value if isinstance(value, int) else float(value)
+    out['sea.T1'] = 0.0 if waves.T1 is None else float(waves.T1)
+    return out
+
+
 def node_parameters(s: Scenario, *, bag_dir: pathlib.Path, options: GraphOptions) -> dict[str, dict[str, object]]:
     """The ROS parameters of each node for scenario ``s`` (one place: engine and graph agree)."""
     p = core_params(s)
@@ -141,6 +160,7 @@ def node_parameters(s: Scenario, *, bag_dir: pathlib.Path, options: GraphOptions
               'startup_timeout_s': float(options.startup_timeout_s)}
     clock = {'clock_source': options.clock_source}
     coupled = c.model_terms is not ModelTerms.MEASURED  # the controller also reads /auv/odom
+    realistic = p.sensing.mode is SensorMode.REALISTIC
     # /clock readers that count (reliable ones, rosio.wait_for_matches): the recorder; the
     # nodes' own sim-time /clock subscriptions (clock_source: topic) are best effort
     clock_readers = 1
@@ -167,12 +187,17 @@ def node_parameters(s: Scenario, *, bag_dir: pathlib.Path, options: GraphOptions
                   'actuator.angle_max_deg': math.degrees(pl.actuator.angle_max),
                   'actuator.rate_max_deg_s': math.degrees(pl.actuator.rate_max),
                   'actuator.accel_max_deg_s2': math.degrees(pl.actuator.accel_max),
+                  'actuator.time_constant_s': float(pl.actuator.time_constant),
+                  'fins.steady_lift': bool(pl.fins.steady_lift),
+                  **_sensing_parameters(p.sensing, w),
                   'lockstep_timeout_s': float(options.lockstep_timeout_s), 'on_timeout': options.on_timeout,
                   'progress_interval_s': float(options.progress_interval_s),
                   # readers: odom (waves, recorder, and the controller for model_terms paper or
                   # full), imu and fin state (controller, recorder), clock (see above)
                   'required_subscribers': [f'/auv/odom={3 if coupled else 2}', '/auv/imu=2', '/auv/fins/state=2',
-                                           f'/clock={clock_readers}']},
+                                           f'/clock={clock_readers}']
+                  # the DVL and depth topics (realistic sensors): the recorder
+                  + (['/auv/dvl=1', '/auv/depth=1'] if realistic else [])},
     }
     for role, extra in options.extra_params.items():
         params.setdefault(role, {}).update(extra)
