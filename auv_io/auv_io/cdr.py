@@ -27,9 +27,10 @@ from collections.abc import Sequence
 
 __all__ = ['CdrError', 'stamp_ns', 'Encoder', 'odometry_encoder', 'imu_encoder', 'joint_state_encoder',
            'wrench_encoder', 'clock_encoder', 'fin_rate_encoder', 'controller_state_encoder',
-           'elevation_encoder', 'decode_odometry', 'decode_imu', 'decode_joint_state', 'decode_wrench',
-           'decode_fin_rate', 'decode_clock', 'decode_joint_state_effort', 'decode_elevation',
-           'decode_controller_state', 'is_little_endian', 'TYPE_HASHES']
+           'elevation_encoder', 'twist_covariance_encoder', 'pose_covariance_encoder', 'decode_odometry',
+           'decode_imu', 'decode_joint_state', 'decode_wrench', 'decode_fin_rate', 'decode_clock',
+           'decode_joint_state_effort', 'decode_elevation', 'decode_controller_state', 'decode_twist_covariance',
+           'decode_pose_covariance', 'is_little_endian', 'TYPE_HASHES']
 
 _HEADER = b'\x00\x01\x00\x00'  # CDR_LE encapsulation, options 0
 _u32 = struct.Struct('<I').unpack_from
@@ -40,6 +41,7 @@ _d3 = struct.Struct('<3d')
 _d4 = struct.Struct('<4d')
 _d6 = struct.Struct('<6d')
 _d7 = struct.Struct('<7d')
+_d36 = struct.Struct('<36d')
 _NSEC = 1_000_000_000
 _u8x2 = struct.Struct('<BB')
 _u8x3 = struct.Struct('<BBB')
@@ -57,6 +59,10 @@ TYPE_HASHES = {
     'auv_stab_msgs/msg/WaveElevation': 'RIHS01_a14a19ead10ff98660138b29e092bfaa9c5b0185ed04c09f984fa6558905030c',
     'auv_stab_msgs/msg/ControllerState':
         'RIHS01_02b06ab496d32f10b087e198bd29dcb2bfdb61f3ba865e27ef069f42338fb544',
+    'geometry_msgs/msg/TwistWithCovarianceStamped':
+        'RIHS01_77b67434531e6529b7a0091357b186b6ebdb17fd9ffd3e0c7ce9d3fb11a44563',
+    'geometry_msgs/msg/PoseWithCovarianceStamped':
+        'RIHS01_26432f9803e43727d3c8f668d1fdb3c630f548af631e2f4e31382371bfea3b6e',
 }
 
 
@@ -244,6 +250,26 @@ def elevation_encoder(frame_id: str = 'world') -> Encoder:
     return Encoder(lay, st, [(off, 1)])
 
 
+def twist_covariance_encoder(frame_id: str = 'base_link') -> Encoder:
+    """``geometry_msgs/TwistWithCovarianceStamped``: groups twist [vx vy vz wx wy wz] (6,),
+    covariance (36,) (row-major 6x6 over the same six)."""
+    lay = _Layout()
+    st = lay.header(frame_id)
+    twist = lay.doubles(6)
+    cov = lay.doubles(36)
+    return Encoder(lay, st, [(twist, 6), (cov, 36)])
+
+
+def pose_covariance_encoder(frame_id: str = 'world') -> Encoder:
+    """``geometry_msgs/PoseWithCovarianceStamped``: groups pose [x y z qx qy qz qw] (7,),
+    covariance (36,) (row-major 6x6 over x y z and the rotations about x y z)."""
+    lay = _Layout()
+    st = lay.header(frame_id)
+    pose = lay.doubles(7, [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0])
+    cov = lay.doubles(36)
+    return Encoder(lay, st, [(pose, 7), (cov, 36)])
+
+
 def controller_state_encoder(frame_id: str = 'base_link') -> Encoder:
     """``auv_stab_msgs/ControllerState``: group [s1, s2, eps1, eps2, M_roll, M_pitch] (6,);
     the bytes ``mode``, ``disturbance``, ``saturated``, ``input_fault``, ``fault`` are set
@@ -363,6 +389,18 @@ def _controller_state(data: bytes):
     return _stamp_le(data), values, (mode, disturbance, saturated, input_fault, fault)
 
 
+def _twist_covariance(data: bytes):
+    """(t_ns, twist (6,) [vx vy vz wx wy wz], covariance (36,)) of a TwistWithCovarianceStamped."""
+    off = _align(_skip_header(data), 8)
+    return _stamp_le(data), _d6.unpack_from(data, off), _d36.unpack_from(data, off + 48)
+
+
+def _pose_covariance(data: bytes):
+    """(t_ns, pose (7,) [x y z qx qy qz qw], covariance (36,)) of a PoseWithCovarianceStamped."""
+    off = _align(_skip_header(data), 8)
+    return _stamp_le(data), _d7.unpack_from(data, off), _d36.unpack_from(data, off + 56)
+
+
 decode_odometry = _checked('nav_msgs/Odometry', _odometry)
 decode_imu = _checked('sensor_msgs/Imu', _imu)
 decode_joint_state = _checked('sensor_msgs/JointState', _joint_state)
@@ -372,3 +410,5 @@ decode_clock = _checked('rosgraph_msgs/Clock', _clock)
 decode_joint_state_effort = _checked('sensor_msgs/JointState', _joint_state_effort)
 decode_elevation = _checked('auv_stab_msgs/WaveElevation', _elevation)
 decode_controller_state = _checked('auv_stab_msgs/ControllerState', _controller_state)
+decode_twist_covariance = _checked('geometry_msgs/TwistWithCovarianceStamped', _twist_covariance)
+decode_pose_covariance = _checked('geometry_msgs/PoseWithCovarianceStamped', _pose_covariance)

@@ -9,7 +9,7 @@ import pytest
 rclpy_ser = pytest.importorskip('rclpy.serialization')
 from auv_io import cdr  # noqa: E402
 from auv_stab_msgs.msg import ControllerState, FinRateCommand, WaveElevation  # noqa: E402
-from geometry_msgs.msg import WrenchStamped  # noqa: E402
+from geometry_msgs.msg import PoseWithCovarianceStamped, TwistWithCovarianceStamped, WrenchStamped  # noqa: E402
 from nav_msgs.msg import Odometry  # noqa: E402
 from rosgraph_msgs.msg import Clock  # noqa: E402
 from sensor_msgs.msg import Imu, JointState  # noqa: E402
@@ -33,6 +33,44 @@ def _same(data, msg):
 
 def _stamp(msg_stamp, t_ns):
     msg_stamp.sec, msg_stamp.nanosec = divmod(t_ns, 1_000_000_000)
+
+
+def _same_bytes(data, msg):
+    """Our bytes are ``serialize_message(msg)`` byte for byte (NaN bit patterns too), but
+    for the alignment padding after ``header.frame_id``, which rclpy leaves uninitialised:
+    both buffers get it zeroed before the comparison."""
+    ref = bytearray(ser(msg))
+    ours = bytearray(data)
+    assert len(ours) == len(ref)
+    end = 16 + int.from_bytes(ref[12:16], 'little')  # stamp, frame_id length, frame_id + NUL
+    start = 4 + ((end - 4 + 7) // 8) * 8  # the float64 fields that follow
+    ref[end:start] = ours[end:start] = bytes(start - end)
+    assert ours == ref
+
+
+def _header(frame_id):
+    from std_msgs.msg import Header
+    return Header(frame_id=frame_id)
+
+
+def _twist_covariance_msg(t_ns, frame_id, twist, cov):
+    m = TwistWithCovarianceStamped()
+    _stamp(m.header.stamp, t_ns)
+    m.header.frame_id = frame_id
+    lin, ang = m.twist.twist.linear, m.twist.twist.angular
+    lin.x, lin.y, lin.z, ang.x, ang.y, ang.z = twist
+    m.twist.covariance = cov
+    return m
+
+
+def _pose_covariance_msg(t_ns, frame_id, pose, cov):
+    m = PoseWithCovarianceStamped()
+    _stamp(m.header.stamp, t_ns)
+    m.header.frame_id = frame_id
+    p, o = m.pose.pose.position, m.pose.pose.orientation
+    p.x, p.y, p.z, o.x, o.y, o.z, o.w = pose
+    m.pose.covariance = cov
+    return m
 
 
 @pytest.mark.parametrize('t_ns', STAMPS)
@@ -188,11 +226,75 @@ def test_joint_state_decoders_with_empty_sequences_at_every_alignment(frame_id, 
         assert cdr.decode_joint_state(data)[1:] == (names, tuple(pos), tuple(vel))
 
 
+NAN = float('nan')
+INVALID_PING_COV = [-1.0] + [0.0] * 35  # a DVL ping without bottom lock: covariance[0] = -1
+
+
+@pytest.mark.parametrize('t_ns', STAMPS)
+def test_twist_covariance_encoder_and_decoder(t_ns):
+    enc = cdr.twist_covariance_encoder('base_link')
+    twist, cov = _r(6), _r(36)
+    m = _twist_covariance_msg(t_ns, 'base_link', twist, cov)
+    data = enc.encode(t_ns, twist, cov)
+    _same(data, m)
+    _same_bytes(data, m)
+    assert cdr.decode_twist_covariance(data) == (t_ns, tuple(twist), tuple(cov))
+    # rclpy's bytes, with other frame names (every alignment of the float64 fields)
+    for frame_id in ('', 'b', 'dvl_link', 'a_frame_name_of_odd_len'):
+        m.header.frame_id = frame_id
+        assert cdr.decode_twist_covariance(ser(m)) == (t_ns, tuple(twist), tuple(cov))
+
+
+def test_twist_covariance_invalid_ping_nan_bit_for_bit():
+    """An invalid ping (NaN twist, covariance[0] = -1) round-trips bit for bit."""
+    t_ns = 12_345_000_000
+    twist = [NAN] * 6
+    data = cdr.twist_covariance_encoder().encode(t_ns, twist, INVALID_PING_COV)
+    _same_bytes(data, _twist_covariance_msg(t_ns, 'base_link', twist, INVALID_PING_COV))
+    t, twist2, cov2 = cdr.decode_twist_covariance(data)
+    assert t == t_ns and all(v != v for v in twist2) and cov2 == tuple(INVALID_PING_COV)
+
+
+@pytest.mark.parametrize('t_ns', STAMPS)
+def test_pose_covariance_encoder_and_decoder(t_ns):
+    enc = cdr.pose_covariance_encoder('world')
+    pose, cov = _r(7), _r(36)
+    m = _pose_covariance_msg(t_ns, 'world', pose, cov)
+    data = enc.encode(t_ns, pose, cov)
+    _same(data, m)
+    _same_bytes(data, m)
+    assert cdr.decode_pose_covariance(data) == (t_ns, tuple(pose), tuple(cov))
+    for frame_id in ('', 'b', 'odom', 'a_frame_name_of_odd_len'):
+        m.header.frame_id = frame_id
+        assert cdr.decode_pose_covariance(ser(m)) == (t_ns, tuple(pose), tuple(cov))
+
+
+def test_pose_covariance_depth_convention_bit_for_bit():
+    """The /auv/depth message: z = -depth, covariance[14] its variance, the unmeasured
+    variables' variances -1; NaN where a sensor has no value, bit for bit."""
+    t_ns = 7_250_000_000
+    cov = [0.0] * 36
+    for i in (0, 7, 21, 28, 35):
+        cov[i] = -1.0
+    cov[14] = 0.01 ** 2
+    for pose in ([0.0, 0.0, -12.5, 0.0, 0.0, 0.0, 1.0], [0.0, 0.0, NAN, 0.0, 0.0, 0.0, 1.0]):
+        data = cdr.pose_covariance_encoder().encode(t_ns, pose, cov)
+        _same_bytes(data, _pose_covariance_msg(t_ns, 'world', pose, cov))
+        t, pose2, cov2 = cdr.decode_pose_covariance(data)
+        assert (t, cov2) == (t_ns, tuple(cov)) and repr(pose2) == repr(tuple(pose))
+
+
+def test_covariance_encoder_templates_start_as_a_default_message():
+    """Before any group is set: the default-constructed message (identity orientation)."""
+    _same_bytes(cdr.pose_covariance_encoder().encode(0), PoseWithCovarianceStamped(header=_header('world')))
+    _same_bytes(cdr.twist_covariance_encoder('dvl_link').encode(0), TwistWithCovarianceStamped(header=_header('dvl_link')))
+
+
 def test_type_hashes_are_the_installed_types():
     """The layouts are those of these type versions; if a .msg changes, its hash does, and
     the report decodes that topic with rclpy instead (auv_sil.bagdata)."""
     from auv_sil.msgdefs import type_description_hash
-    assert len(cdr.TYPE_HASHES) == 8
+    assert len(cdr.TYPE_HASHES) == 10
     for type_name, pinned in cdr.TYPE_HASHES.items():
         assert type_description_hash(type_name) == pinned, type_name
 
@@ -212,10 +314,23 @@ def test_encoder_reuse_does_not_leak_between_messages():
 
 @pytest.mark.parametrize('decoder', [cdr.decode_odometry, cdr.decode_imu, cdr.decode_joint_state,
                                      cdr.decode_wrench, cdr.decode_fin_rate, cdr.decode_joint_state_effort,
-                                     cdr.decode_elevation, cdr.decode_controller_state])
+                                     cdr.decode_elevation, cdr.decode_controller_state,
+                                     cdr.decode_twist_covariance, cdr.decode_pose_covariance])
 def test_truncated_bytes_give_one_line_error(decoder):
     with pytest.raises(cdr.CdrError, match='are not a serialized'):
         decoder(b'\x00\x01\x00\x00' + b'\x00' * 10)
+
+
+@pytest.mark.parametrize('decoder, encoder, n', [(cdr.decode_twist_covariance, cdr.twist_covariance_encoder, 6),
+                                                 (cdr.decode_pose_covariance, cdr.pose_covariance_encoder, 7)])
+def test_covariance_decoders_refuse_a_message_cut_anywhere(decoder, encoder, n):
+    """One byte short of a whole message, or cut in the covariance: the one-line CdrError
+    naming the type."""
+    data = encoder().encode(1_000_000, [1.0] * n, [2.0] * 36)
+    for cut in (len(data) - 1, len(data) - 8 * 18, 20):
+        with pytest.raises(cdr.CdrError, match=r'^geometry_msgs/\w+: \d+ bytes are not a serialized ') as err:
+            decoder(data[:cut])
+        assert '\n' not in str(err.value)
 
 
 def test_stamp_reads_either_byte_order_and_refuses_short_bytes():
