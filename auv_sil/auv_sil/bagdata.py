@@ -58,6 +58,16 @@ def _odometry_msg(m: Any) -> tuple[Any, ...]:
             _xyz(twist.linear) + _xyz(twist.angular))
 
 
+def _twist_covariance_msg(m: Any) -> tuple[Any, ...]:
+    twist = m.twist.twist
+    return (_ns(m.header.stamp), _xyz(twist.linear) + _xyz(twist.angular), tuple(m.twist.covariance))
+
+
+def _pose_covariance_msg(m: Any) -> tuple[Any, ...]:
+    pose = m.pose.pose
+    return (_ns(m.header.stamp), _xyz(pose.position) + _xyzw(pose.orientation), tuple(m.pose.covariance))
+
+
 def _controller_state_msg(m: Any) -> tuple[Any, ...]:
     return (_ns(m.header.stamp),
             (m.sliding_surface_roll, m.sliding_surface_pitch, m.reaching_gain_roll, m.reaching_gain_pitch,
@@ -89,7 +99,33 @@ _CODECS: dict[str, tuple[Callable[[bytes], Any], Callable[[Any], tuple[Any, ...]
         ('reaching_gain_roll', 1, 2, _F8), ('reaching_gain_pitch', 1, 3, _F8),
         ('righting_moment_roll', 1, 4, _F8), ('righting_moment_pitch', 1, 5, _F8),
         ('saturated', 2, 2, _U8), ('input_fault', 2, 3, _U8), ('fault', 2, 4, _U8))),
+    # /auv/dvl: linear (n, 3) m/s and angular (n, 3) base_link FLU, covariance (n, 36)
+    'geometry_msgs/msg/TwistWithCovarianceStamped': (cdr.decode_twist_covariance, _twist_covariance_msg, (
+        ('linear', 1, slice(0, 3), _F8), ('angular', 1, slice(3, 6), _F8), ('covariance', 2, _ALL, _F8))),
+    # /auv/depth: position (n, 3) world ENU (z = -depth), orientation (n, 4) xyzw, covariance (n, 36)
+    'geometry_msgs/msg/PoseWithCovarianceStamped': (cdr.decode_pose_covariance, _pose_covariance_msg, (
+        ('position', 1, slice(0, 3), _F8), ('orientation', 1, slice(3, 7), _F8), ('covariance', 2, _ALL, _F8))),
 }
+
+#: Components of the fixed-size array fields that ``_ALL`` takes whole, for the (0, k)
+#: arrays of a topic without messages (a JointState's sequences have no fixed size: 0).
+_WIDTHS = {('sensor_msgs/msg/Imu', 'orientation'): 4, ('sensor_msgs/msg/Imu', 'angular_velocity'): 3,
+           ('sensor_msgs/msg/Imu', 'linear_acceleration'): 3, ('auv_stab_msgs/msg/FinRateCommand', 'rate'): 4,
+           ('geometry_msgs/msg/TwistWithCovarianceStamped', 'covariance'): 36,
+           ('geometry_msgs/msg/PoseWithCovarianceStamped', 'covariance'): 36}
+
+
+def _empty_fields(type_name: str) -> dict[str, NDArray[Any]]:
+    """The named fields of a topic without messages: (0,) for scalars, (0, k) for arrays."""
+    out: dict[str, NDArray[Any]] = {}
+    for name, _, part, dtype in _CODECS[type_name][2]:
+        if part is None or isinstance(part, int):
+            out[name] = np.zeros(0, dtype=dtype)
+        elif part == _ALL:
+            out[name] = np.zeros((0, _WIDTHS.get((type_name, name), 0)), dtype=dtype)
+        else:
+            out[name] = np.zeros((0, len(range(*part.indices(1 << 16)))), dtype=dtype)
+    return out
 
 
 @dataclass
@@ -97,7 +133,9 @@ class Series:
     """One topic's messages as arrays, in log-time order.
 
     ``t`` (n,) is the header stamp (s, sim time); ``fields[name]`` is (n,) for scalars and
-    (n, k) for arrays, float64 (uint8 for the uint8/bool fields of ControllerState).
+    (n, k) for arrays, float64 (uint8 for the uint8/bool fields of ControllerState). A topic
+    without messages (a contract topic the run did not publish) has n = 0 and every field,
+    shaped (0,) or (0, k).
     """
 
     topic: str
@@ -193,7 +231,7 @@ def read_series(reader: BagReader, topics: Iterable[str], *, batch: int = 8192) 
             except ValueError as err:
                 raise ReportError(f'{reader.path}: a sequence field of {topic} changes length within the bag') from err
         else:
-            stamps, fields = np.zeros(0, dtype=np.int64), {}
+            stamps, fields = np.zeros(0, dtype=np.int64), _empty_fields(details[topic][0])
         out[topic] = Series(topic, details[topic][0], stamps * 1e-9, fields)
     return out
 
@@ -229,6 +267,10 @@ class RunData:
 
 def load_run(bag: pathlib.Path | str, topics: Iterable[str] = (ODOM,), *, optional: Iterable[str] = ()) -> RunData:
     """Read a run's series from a bag: ``topics`` are required, ``optional`` read if present.
+
+    An optional topic the bag does not hold is left out of ``series``; one it holds without
+    messages gives an empty :class:`Series` (the sensor topics of a run that did not publish
+    them: ``auv_io.contract.OPTIONAL_TOPICS``).
 
     Raises BagError subclasses (not a bag, cut before its first record, missing topic) and
     ReportError (no odometry sample).

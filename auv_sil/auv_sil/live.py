@@ -241,8 +241,9 @@ def serve_bag(bag: str | os.PathLike[str], server: LiveServer, *, rate: float = 
     """Serve a bag's messages through ``server``, paced by log time / ``rate``, with their
     recorded log times (the live view of a recorded run; ``sil play BAG --live``).
 
-    ``wait_subscribers``: before the first message, wait until every served topic has that
-    many client subscriptions (LiveError after ``wait_timeout_s``); then ``delay_s`` more.
+    ``wait_subscribers``: before the first message, wait until every served topic with
+    messages has that many client subscriptions (LiveError after ``wait_timeout_s``); then
+    ``delay_s`` more. A topic the bag holds without messages is advertised, not waited for.
     Bag errors are the bag library's (``auv_sil.bag.BagError``).
     """
     from auv_sil.bag import BagReader
@@ -258,7 +259,7 @@ def serve_bag(bag: str | os.PathLike[str], server: LiveServer, *, rate: float = 
         end = time.monotonic() + wait_timeout_s
         while True:
             counts = server.subscription_counts()
-            short = [t for t in chosen if counts.get(t, 0) < wait_subscribers]
+            short = [t for t in chosen if available[t].message_count and counts.get(t, 0) < wait_subscribers]
             if not short:
                 break
             if time.monotonic() > end:

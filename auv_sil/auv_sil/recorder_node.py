@@ -8,6 +8,11 @@ Parameter ``qos``:
 
 - ``lockstep`` (default, the SIL graph): every topic is subscribed at start, reliable and
   keep-all: a recorder that falls behind slows the lockstep down rather than losing data.
+  A topic enters the bag at start, except the contract's optional topics
+  (``auv_io.contract.OPTIONAL_TOPICS``: the realistic sensors' ``/auv/dvl``, ``/auv/depth``),
+  which enter it with their first message: a run that does not publish them (the
+  ``paper`` configuration) leaves a bag without them, as ``ros2 bag record`` leaves out a
+  topic nobody publishes, and its bag is the same as before they existed.
 - ``adapt`` (a vehicle): a topic is subscribed once its first publisher appears, with the
   reliability and durability that publisher offers, as ``ros2 bag record`` does, so a
   driver's best-effort sensor topics (which a reliable reader never matches) are recorded
@@ -30,7 +35,7 @@ import sys
 import time
 
 from auv_io.cdr import stamp_ns as cdr_stamp_ns
-from auv_io.contract import QOS_LOCKSTEP, TOPIC_TYPES
+from auv_io.contract import OPTIONAL_TOPICS, QOS_LOCKSTEP, TOPIC_TYPES
 from auv_io.errors import ParamError
 from auv_io.lifecycle import run_node, stop_requested
 from auv_io.params import declare, declare_clock_source, parse_topic_types
@@ -40,6 +45,7 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 
 from auv_sil.bag import BagError, BagWriter, QosProfile
 from auv_sil.live import DEFAULT_HOST, MAX_DECIMATE, LiveError, LiveServer
+from auv_sil.msgdefs import message_definition
 from auv_sil.seq_ledger import SequenceLedger
 
 __all__ = ['RecorderNode', 'message_class', 'cdr_stamp_ns', 'main']
@@ -85,6 +91,11 @@ class RecorderNode:
             raise ParamError('parameter output is empty; allowed: a path for the new bag directory')
         self.topics: dict[str, str] = parse_topic_types(entries)
         classes = {t: message_class(ty) for t, ty in self.topics.items()}
+        for topic in OPTIONAL_TOPICS.intersection(self.topics):  # their bag schema is written mid-run
+            try:
+                message_definition(self.topics[topic])  # so a missing .msg fails now
+            except BagError as err:
+                raise ParamError(f'parameter topics: {topic}: {err}') from err
         self.live: LiveServer | None = None  # before the bag: a port in use leaves no empty bag behind
         if live_port:
             try:
@@ -102,10 +113,16 @@ class RecorderNode:
         self.ledger = SequenceLedger()  # publication sequence numbers taken, per topic
         self.waiting = dict(self.topics) if self.qos_mode == 'adapt' else {}  # topics without a publisher yet
         self._reported: set[str] = set()  # topics already named in an ERROR line (wrong type, unmatched QoS)
+        # lockstep: optional topics subscribed but not yet in the bag (added with their first message)
+        self.unrecorded: dict[str, str] = {}
         if self.qos_mode == 'lockstep':
             qos = QosProfile.from_rclpy(QOS_LOCKSTEP)
+            self._lockstep_qos = [qos]
             for topic, type_name in self.topics.items():
-                self.writer.add_topic(topic, type_name, [qos])
+                if topic in OPTIONAL_TOPICS:
+                    self.unrecorded[topic] = type_name
+                else:
+                    self.writer.add_topic(topic, type_name, [qos])
                 node.create_subscription(classes[topic], topic, self._make_cb(topic), QOS_LOCKSTEP, raw=True)
         self.spinner = LeanSpinner(node, with_info=True)
         self.last_ns = 0
@@ -170,7 +187,18 @@ class RecorderNode:
                 self.last_ns = t
             if set_clock is not None:
                 set_clock(t)
-        return cb
+
+        if topic not in self.unrecorded:
+            return cb
+
+        def first_cb(data: bytes, info: dict) -> None:
+            # an optional topic enters the bag with its first message (then one dict test a message)
+            type_name = self.unrecorded.pop(topic, None)
+            if type_name is not None:
+                self.writer.add_topic(topic, type_name, self._lockstep_qos)
+                self.node.get_logger().info(f'recording {topic} (its first message has arrived)')
+            cb(data, info)
+        return first_cb
 
     def housekeeping(self) -> None:
         """Between waits: ``adapt`` looks for new publishers every 0.1 s until every topic has

@@ -313,8 +313,10 @@ def play(bag: pathlib.Path | str, *, rate: float = 1.0, topics: Sequence[str] | 
 
     Runs in the caller's ROS domain and environment, in its own rclpy context. QoS per
     topic: the recorded offer's reliability and durability, history keep-last ``depth``.
-    ``wait_subscribers``: before the first message, wait until every publisher has that
-    many readers (ReplayError after ``wait_timeout_s``); then ``delay_s`` more. Returns
+    ``wait_subscribers``: before the first message, wait until every publisher of a topic
+    with messages has that many readers (ReplayError after ``wait_timeout_s``); then
+    ``delay_s`` more. A topic the bag holds without messages (an optional contract topic
+    the run did not publish) is advertised and not waited for; a note names it. Returns
     after the last message has been published and acknowledged (bounded, 5 s).
     """
     check_playback(rate, delay_s, ReplayError)
@@ -348,7 +350,8 @@ def play(bag: pathlib.Path | str, *, rate: float = 1.0, topics: Sequence[str] | 
         if wait_subscribers > 0:
             end = time.monotonic() + wait_timeout_s
             while True:
-                short = [t for t, p in pubs.items() if p.get_subscription_count() < wait_subscribers]
+                short = [t for t, p in pubs.items()
+                         if details[t]['message_count'] and p.get_subscription_count() < wait_subscribers]
                 if not short:
                     break
                 if time.monotonic() > end:
@@ -382,6 +385,9 @@ def play(bag: pathlib.Path | str, *, rate: float = 1.0, topics: Sequence[str] | 
         rclpy.try_shutdown(context=ctx)
     if reader.truncated:
         notes.append(f'bag truncated ({reader.lost_bytes} B lost at the cut): played what it holds')
+    empty = [t for t in chosen if not details[t]['message_count']]
+    if empty:
+        notes.append(f'{", ".join(empty)}: no message in the bag, nothing to play there')
     span = (last_log - first_log) * 1e-9 if first_log is not None else 0.0
     return PlayResult(messages=sum(counts.values()), topics=counts, wall_s=time.monotonic() - t_start,
                       bag_span_s=span, truncated=bool(reader.truncated), notes=notes)

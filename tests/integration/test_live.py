@@ -22,14 +22,15 @@ import yaml
 from support.foxglove_client import FoxgloveClient
 
 from auv_io.cdr import decode_fin_rate, decode_imu, stamp_ns
-from auv_io.contract import CONTRACT, TOPIC_TYPES
+from auv_io.contract import CONTRACT, GRAPH_TOPICS, OPTIONAL_TOPICS, TOPIC_TYPES
 from auv_sil.bag import BagReader
 from auv_sil.live import LiveError, LiveServer, check_port_free
 from auv_sil.msgdefs import full_definition
 from auv_sil.runner import GraphOptions, find_executable, run_graph
 from auv_sil.scenario import Scenario
 
-CONTRACT_TOPICS = [t.name for t in CONTRACT]
+CONTRACT_TOPICS = [t.name for t in CONTRACT]  # what the recorder subscribes to and its live view advertises
+RUN_TOPICS = list(GRAPH_TOPICS)  # what the default (paper) run publishes: its bag's topics
 WATCHED = ['/auv/imu', '/auv/fins/cmd']
 DURATION_S = 3.0
 SEED = 11
@@ -156,8 +157,9 @@ def test_live_run_serves_every_topic_and_equals_the_bag(tmp_path, plain_bag):
 def test_live_without_a_client_gives_the_identical_bag(tmp_path, plain_bag):
     live = _run(tmp_path, 'live_no_client', live_port=_free_port(), live_decimate=10)
     a, b = _bag_messages(plain_bag), _bag_messages(live)
-    assert sorted(a) == sorted(CONTRACT_TOPICS)
-    for topic in CONTRACT_TOPICS:
+    assert sorted(a) == sorted(RUN_TOPICS)  # the optional sensor topics: not published, not in the bag
+    assert not OPTIONAL_TOPICS & set(BagReader(plain_bag).topics())
+    for topic in RUN_TOPICS:
         assert b[topic] == a[topic], topic  # every message: log time and CDR bytes; never decimated
     assert BagReader(live).topics() == BagReader(plain_bag).topics()
 
@@ -234,7 +236,7 @@ def test_live_node_serves_a_played_bag(ros_env, tmp_path, plain_bag):
 # ---------------------------------------------------------------------- sil play --live
 def test_play_live_serves_the_bag_at_its_log_times(tmp_path, plain_bag):
     port = _free_port()
-    client = FoxgloveClient(f'ws://127.0.0.1:{port}', subscribe=CONTRACT_TOPICS, connect_timeout_s=60.0).start()
+    client = FoxgloveClient(f'ws://127.0.0.1:{port}', subscribe=RUN_TOPICS, connect_timeout_s=60.0).start()
     play = subprocess.Popen([sys.executable, '-m', 'auv_sil.cli', 'play', str(plain_bag), '--live', '--live-port',
                              str(port), '--live-decimate', '10', '--rate', '4', '--wait-subscribers', '1',
                              '--wait-timeout', '60'], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
@@ -249,5 +251,6 @@ def test_play_live_serves_the_bag_at_its_log_times(tmp_path, plain_bag):
     assert f'live view: ws://127.0.0.1:{port}' in out
     assert client.error is None, client.error
     bag = _bag_messages(plain_bag)
-    for topic in CONTRACT_TOPICS:
+    assert sorted(client.channels) == sorted(RUN_TOPICS)  # the bag's topics
+    for topic in RUN_TOPICS:
         assert client.messages.get(topic) == bag[topic][::10], topic  # every 10th: bytes and log times

@@ -4,16 +4,19 @@ SIL graph's ``qos: lockstep``, never matches them)."""
 from __future__ import annotations
 
 import contextlib
+import math
 import os
 import signal
 import time
 
 import rclpy
 import yaml
+from auv_io import cdr
 from auv_io.contract import QOS_LOCKSTEP
 from auv_io.spin import ns_to_stamp
 from rclpy.qos import qos_profile_sensor_data
 from support.rostest_utils import wait_for
+from geometry_msgs.msg import PoseWithCovarianceStamped, TwistWithCovarianceStamped
 from sensor_msgs.msg import Imu, JointState
 
 from auv_sil.bag import BagReader
@@ -133,3 +136,53 @@ def test_the_recorder_names_samples_it_never_got(ros_env, tmp_path):
     # SIGCONT depends on the machine's load), never the samples before or after it
     assert 0 < sent - got <= 5000, (sent, got)
     assert '/auv/imu: published samples not in the bag: ' in res.stderr, res.stderr
+
+
+def test_lockstep_adds_an_optional_topic_to_the_bag_with_its_first_message(ros_env, tmp_path):
+    """``qos: lockstep`` subscribes the contract's optional sensor topics at start but puts
+    them in the bag with their first message: /auv/dvl, published, is recorded whole (an
+    invalid NaN ping too); /auv/depth, never published, is not in the bag, and its absence
+    is no missing sample."""
+    bag = tmp_path / 'sensors'
+    pings = [(1_000_000_000 + k * 200_000_000, [0.5 + 0.01 * k, -0.02, 0.003, 0.0, 0.0, 0.0], [1e-6] * 36)
+             for k in range(N // 4)]
+    pings[3] = (pings[3][0], [math.nan] * 6, [-1.0] + [0.0] * 35)
+    with _recorder_and_driver(ros_env, bag, 'lockstep',
+                              '[/auv/fins/state=sensor_msgs/msg/JointState,'
+                              '/auv/dvl=geometry_msgs/msg/TwistWithCovarianceStamped,'
+                              '/auv/depth=geometry_msgs/msg/PoseWithCovarianceStamped]') as (rec, node, out):
+        fins = node.create_publisher(JointState, '/auv/fins/state', QOS_LOCKSTEP)
+        dvl = node.create_publisher(TwistWithCovarianceStamped, '/auv/dvl', QOS_LOCKSTEP)
+        depth = node.create_publisher(PoseWithCovarianceStamped, '/auv/depth', QOS_LOCKSTEP)
+        wait_for(lambda: min(p.get_subscription_count() for p in (fins, dvl, depth)) >= 1 or rec.poll() is not None,
+                 30.0, what='the recorder to subscribe to all three topics')
+        assert rec.poll() is None, 'recorder exited'
+        time.sleep(0.3)
+        assert 'sensors_0.mcap' in {p.name for p in bag.iterdir()}
+        meta = yaml.safe_load((bag / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
+        before = [t['topic_metadata']['name'] for t in meta['topics_with_message_count']]
+        enc = cdr.twist_covariance_encoder()
+        for k in range(N):
+            msg = JointState()
+            ns_to_stamp(1_000_000_000 + k * 50_000_000, msg.header.stamp)
+            fins.publish(msg)
+            if k % 4 == 0:
+                dvl.publish(enc.encode(*pings[k // 4]))  # serialized, as the plant publishes
+            time.sleep(0.005)
+        fins.wait_for_all_acked()
+        dvl.wait_for_all_acked()
+    res = out['res']
+    assert res.returncode == 0, res.stderr
+    assert before == ['/auv/fins/state'], 'the optional topics are not in the bag before their first message'
+    reader = BagReader(bag)
+    assert {t: i.message_count for t, i in reader.topics().items()} == {'/auv/fins/state': N, '/auv/dvl': N // 4}
+    got = [cdr.decode_twist_covariance(bytes(m.data)) for m in reader.messages(['/auv/dvl'])]
+    assert [g[0] for g in got] == [p[0] for p in pings]
+    assert repr([(g[1], g[2]) for g in got]) == repr([(tuple(p[1]), tuple(p[2])) for p in pings])  # NaN too
+    meta = yaml.safe_load((bag / 'metadata.yaml').read_text())['rosbag2_bagfile_information']
+    assert [(t['topic_metadata']['name'], t['message_count']) for t in meta['topics_with_message_count']] == [
+        ('/auv/fins/state', N), ('/auv/dvl', N // 4)]
+    closed = [ln for ln in res.stdout.splitlines() if ln.startswith('CLOSED')]
+    assert closed and ' missing=0 ' in closed[0] and f'counts=/auv/fins/state:{N},/auv/dvl:{N // 4}' in closed[0], closed
+    assert 'recording /auv/dvl (its first message has arrived)' in res.stderr, res.stderr
+    assert 'ERROR' not in res.stderr, res.stderr
