@@ -13,7 +13,8 @@ the same way. Every wait has a deadline (the runner's start-up and lockstep time
 - ``sil replay`` refuses, with one line and exit 2 before any process starts, a bag whose
   scenario is unknown, that is truncated before the run's end, that lacks /waves/wrench,
   that is not MCAP, or an override that would change the sea.
-- ``sil play`` publishes a bag's bytes paced by log time at the chosen rate.
+- ``sil play`` publishes a bag's bytes paced by log time at the chosen rate, and does not
+  wait for readers of a topic the bag holds without messages.
 """
 from __future__ import annotations
 
@@ -287,6 +288,50 @@ def test_play_publishes_the_bytes_paced_by_log_time(ros_env, tmp_path):
         assert 0.49 / rate - 0.01 <= span <= 0.49 / rate + 1.0, span
         gaps = np.diff([t for t, _ in got])
         assert np.median(gaps) == pytest.approx(0.01 / rate, abs=0.004)
+        node.destroy_node()
+    finally:
+        if proc is not None and proc.poll() is None:
+            proc.kill()
+            proc.wait(timeout=10)
+        rclpy.try_shutdown(context=ctx)
+
+
+def test_play_does_not_wait_for_a_topic_without_messages(ros_env, tmp_path):
+    """A bag holding an optional sensor topic with no message (/auv/dvl): ``--wait-subscribers``
+    waits for readers of the topics with messages only, and a note names the empty one."""
+    import rclpy
+    from geometry_msgs.msg import WrenchStamped
+    from rclpy.executors import SingleThreadedExecutor
+    from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+    bag = tmp_path / 'empty_dvl'
+    _wave_bag(bag, n=20, tc_ns=10_000_000, elevation=False)
+    with BagWriter(tmp_path / 'with_dvl', chunk_size=2048) as w:  # the same messages and an empty /auv/dvl
+        w.add_topic(WRENCH, 'geometry_msgs/msg/WrenchStamped')
+        w.add_topic('/auv/dvl', 'geometry_msgs/msg/TwistWithCovarianceStamped')
+        for m in BagReader(bag).messages([WRENCH]):
+            w.write(WRENCH, m.data, m.log_time_ns)
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx)
+    proc = None
+    try:
+        node = rclpy.create_node('play_probe', context=ctx)
+        wrenches: list[bytes] = []
+        node.create_subscription(WrenchStamped, WRENCH, wrenches.append,
+                                 QoSProfile(history=HistoryPolicy.KEEP_ALL, reliability=ReliabilityPolicy.RELIABLE),
+                                 raw=True)
+        ex = SingleThreadedExecutor(context=ctx)
+        ex.add_node(node)
+        proc = subprocess.Popen([sys.executable, '-m', 'auv_sil.cli', 'play', str(tmp_path / 'with_dvl'), '--rate',
+                                 '4', '--wait-subscribers', '1', '--wait-timeout', '30'], env=ros_env,
+                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        wait_for(lambda: len(wrenches) >= 20 or proc.poll() not in (None, 0), 60.0,
+                 spin=lambda dt: ex.spin_once(timeout_sec=dt), what='20 played wrenches')
+        out, err = proc.communicate(timeout=30)
+        assert proc.returncode == 0, err
+        assert 'played 20 messages on 2 topics' in out
+        assert 'note: /auv/dvl: no message in the bag, nothing to play there' in out
+        assert wrenches == _payloads(bag, WRENCH)
         node.destroy_node()
     finally:
         if proc is not None and proc.poll() is None:
