@@ -39,6 +39,7 @@ import yaml
 from auv_controller.params import ModelTerms
 from auv_plant.sensing import SensingParams, SensorMode, sensing_fields
 from auv_waves.params import WaveParams
+from auv_io.contract import OPTIONAL_TOPICS
 from auv_io.dds_profile import use_bench_dds_profile
 
 from auv_io.spec import Spec, check_value
@@ -292,12 +293,12 @@ def _line_fields(text: str) -> dict[str, str]:
 
 def _bag_complete(state: dict) -> int | None:
     """steps + 1 if the plant finished (``DONE steps=...``) and the recorder's ``CLOSED``
-    line says every recorded topic holds steps + 1 messages (t = 0 .. steps Tc) and none is
-    missing; else None."""
+    line says every recorded per-step topic holds steps + 1 messages (t = 0 .. steps Tc) and
+    none is missing (the DVL and depth topics, at their own rates, are not counted); else None."""
     steps, counts = state.get('steps'), state.get('counts')
     if not state.get('done') or steps is None or not counts or state.get('missing') != 0:
         return None
-    return steps + 1 if all(n == steps + 1 for n in counts.values()) else None
+    return steps + 1 if all(n == steps + 1 for topic, n in counts.items() if topic not in OPTIONAL_TOPICS) else None
 
 
 # ---------------------------------------------------------------------- supervision

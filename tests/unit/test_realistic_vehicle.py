@@ -167,6 +167,11 @@ def test_same_seed_same_samples_other_seed_other_samples() -> None:
 
     assert record(5) == record(5)
     assert record(5) != record(6)
+    # the DVL's 4 ms latency is one tick: the ping of t_k is released at tick k + 1
+    s = Sensing(params, tick=TC, seed=1)
+    released = {k: [p.stamp_ns for p in s.sense(k, _state([0, 0, 5, 0, 0, 0], [1.832, 0, 0, 0, 0, 0])).dvl]
+                for k in range(45)}
+    assert {k: v for k, v in released.items() if v} == {1: [0], 21: [200_000_000], 41: [400_000_000]}
     counts = record(5)
     assert sum(len(r[4]) for r in counts) == 5  # 5 Hz DVL over 1 s (100 ticks)
     assert sum(len(r[5]) for r in counts) == 10  # 10 Hz depth
