@@ -51,14 +51,21 @@ SCENARIO_ROWS = [
     ('disturbance_unknown', ['--set', 'disturbance=sometimes'], 'disturbance', "disturbance = 'sometimes':",
      'allowed none, feedforward'),
     ('actuator_unknown', ['--set', 'actuator=hydraulic'], 'actuator', "actuator = 'hydraulic':",
-     'allowed ideal, limited'),
+     'allowed ideal, limited, servo'),
     ('moment_arms_unknown', ['--set', 'moment_arms=guess'], 'moment_arms', "moment_arms = 'guess':",
      'allowed cross_product, seed'),
     ('model_terms_unknown', ['--set', 'model_terms=dvl'], 'model_terms', "model_terms = 'dvl':",
      'allowed measured, paper, full'),
     ('depth_reference_unknown', ['--set', 'depth_reference=fixed'], 'depth_reference',
      "depth_reference = 'fixed':", 'allowed nominal, actual'),
-    ('preset_unknown', ['--set', 'preset=harbour'], 'preset', "preset = 'harbour':", 'allowed paper'),
+    ('preset_unknown', ['--set', 'preset=harbour'], 'preset', "preset = 'harbour':", 'allowed paper, realistic'),
+    ('preset_flag_unknown', ['--preset', 'harbour'], 'preset', "preset = 'harbour':", 'allowed paper, realistic'),
+    ('sensor_gyro_noise', ['--preset', 'realistic', '--set', 'gyro_noise_density=1'], 'gyro_noise_density',
+     'gyro_noise_density = 1:', 'allowed 0 <= gyro_noise_density <= 0.01 (rad/s/sqrt(Hz))'),
+    ('sensor_dvl_rate_not_whole_ticks', ['--preset', 'realistic', '--set', 'dvl_rate_hz=3'], 'DvlParams.rate_hz',
+     'DvlParams.rate_hz = 3:', 'allowed rates with 1/(rate h) a whole number of plant steps'),
+    ('fin_time_constant_zero', ['--preset', 'realistic', '--set', 'fin_time_constant=0'], 'fin_time_constant',
+     'fin_time_constant = 0:', 'allowed 0 < fin_time_constant <= 10 (s)'),
     ('control_rate_not_dividing', ['--set', 'control_rate_hz=300'], 'control_rate_hz', 'control_rate_hz = 300:',
      'allowed 1/(n plant_step_s), n = 1, 2, ... (Hz;'),
     ('control_rate_zero', ['--set', 'control_rate_hz=0'], 'control_rate_hz', 'control_rate_hz = 0:',
@@ -93,6 +100,10 @@ SCENARIO_ROWS = [
 _PLANT_BOUNDED = ['-p', 'startup_timeout_s:=1.0']  # a plant that wrongly accepts a value gives up soon
 # (id, package, executable, -p arguments, parameter, value as printed, allowed range as printed[, marks])
 NODE_ROWS = [
+    ('plant_gyro_noise', 'auv_plant', 'plant_node', ['imu.gyro_noise_density:=1.0'], 'imu.gyro_noise_density',
+     'imu.gyro_noise_density = 1:', 'allowed 0 <= imu.gyro_noise_density <= 0.01 (rad/s/sqrt(Hz))'),
+    ('plant_sensors_unknown', 'auv_plant', 'plant_node', ['sensors:=perfect'], 'sensors', "sensors = 'perfect':",
+     'allowed ideal, realistic'),
     ('waves_H13_zero', 'auv_waves', 'wave_node', ['H13:=0.0'], 'H13', 'H13 = 0:', 'allowed 0 < H13 <= 20 (m)'),
     ('waves_H13_text', 'auv_waves', 'wave_node', ['H13:=abc'], 'H13', "H13 = 'abc':", 'allowed 0 < H13 <= 20 (m)'),
     ('waves_T1_negative', 'auv_waves', 'wave_node', ['T1:=-1.0'], 'T1', 'T1 = -1:', 'allowed 0 < T1 <= 60 (s)'),
@@ -201,7 +212,7 @@ def test_bad_scenario_field_or_graph_option(tmp_path, capsys, no_process, rid, a
     assert list(tmp_path.iterdir()) == [], 'a folder was created before validation refused the run'
 
 
-REAL_PROCESS_ROWS = ['H13_zero', 'depth_above_half_height', 'control_rate_not_dividing', 'duration_below_transient',
+REAL_PROCESS_ROWS = ['H13_zero', 'preset_flag_unknown', 'sensor_gyro_noise', 'depth_above_half_height', 'control_rate_not_dividing', 'duration_below_transient',
                      'domain_id_500']
 
 
