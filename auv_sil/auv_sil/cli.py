@@ -77,7 +77,14 @@ def cmd_presets(args: argparse.Namespace) -> int:
     return 0
 
 
-def _disturbances(text: str) -> list[Disturbance]:
+def _disturbances(text: str | None, base: Scenario | None = None) -> list[Disturbance]:
+    """The disturbance modes to run: ``--disturbance``; unset, the one a preset (or --set)
+    fixes (the realistic vehicle has no wave knowledge), else both."""
+    if text is None:
+        from auv_sil.presets import load as load_preset
+
+        fixed = base is not None and 'disturbance' in load_preset(base.preset).overlay
+        text = base.disturbance.name.lower() if fixed else 'both'
     if text == 'both':
         return [Disturbance.FEEDFORWARD, Disturbance.NONE]
     return [Disturbance[text.upper()]]
@@ -89,7 +96,7 @@ def cmd_experiment(args: argparse.Namespace) -> int:
     from auv_sil.results import format_tables, write_csv
 
     base = _base_scenario(args)
-    dists = _disturbances(args.disturbance)
+    dists = _disturbances(args.disturbance, base)
     scenarios = paper_scenarios(base, dists)
     out = pathlib.Path(args.out)
 
@@ -311,7 +318,8 @@ def cmd_campaign(args: argparse.Namespace) -> int:
     from auv_sil.runner import RunFailed, run_graph
 
     base = _base_scenario(args)
-    dists = _disturbances(args.disturbance)
+    # unset: the scenario's own (the paper: feedforward; the realistic preset: none)
+    dists = _disturbances(args.disturbance or base.disturbance.name.lower(), base)
     scenarios = paper_scenarios(base, dists)
     out = pathlib.Path(args.out)
     if out.exists() and (not out.is_dir() or any(out.iterdir())):
@@ -532,7 +540,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser('experiment', help="the paper's 18-run experiment in-process, per disturbance mode")
     scenario_args(p)
-    p.add_argument('--disturbance', choices=['both', 'feedforward', 'none'], default='both')
+    p.add_argument('--disturbance', choices=['both', 'feedforward', 'none'], default=None,
+                   help="wave feedforward modes to run (default: the preset's if it sets one, else both)")
     p.add_argument('--jobs', type=int, default=None, help='worker processes (default: all cores)')
     p.add_argument('--out', default='results/experiment', help='output folder for results.csv')
     p.set_defaults(func=cmd_experiment)
@@ -559,7 +568,9 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser('campaign', help="the paper's 18 runs through the node graph, one bag each")
     scenario_args(p)
     graph_args(p)
-    p.add_argument('--disturbance', choices=['both', 'feedforward', 'none'], default='feedforward')
+    p.add_argument('--disturbance', choices=['both', 'feedforward', 'none'], default=None,
+                   help="wave feedforward modes to run (default: the scenario's: feedforward in the paper "
+                        "preset, none in the realistic one)")
     p.add_argument('--out', default=None, help='campaign folder (default: bags/campaign-<time>)')
     p.add_argument('--jobs', type=int, default=1,
                    help='runs at a time (default 1); with --layout composed, 2 on a 2-core machine give about '
