@@ -9,12 +9,13 @@ from __future__ import annotations
 
 import argparse
 import contextlib
+import math
 import pathlib
 import sys
 from collections.abc import Sequence
 
 from auv_sil.errors import SilError
-from auv_sil.scenario import Disturbance, Scenario, ScenarioError
+from auv_sil.scenario import Disturbance, Scenario, ScenarioError, core_params
 
 __all__ = ['main']
 
@@ -63,6 +64,42 @@ def cmd_params(args: argparse.Namespace) -> int:
     scenario_parameter_file(base.to_mapping(), out)
     print(f'wrote {out}: node parameters of {base.label} (preset {base.preset}); start each node with '
           f'--ros-args --params-file {out}')
+    return 0
+
+
+def _float_list(option: str, text: str) -> list[float]:
+    try:
+        values = [float(v) for v in text.split(',') if v.strip()]
+    except ValueError:
+        values = []
+    if not values:
+        raise ScenarioError(f'{option} {text!r}: allowed a comma-separated list of numbers, e.g. 1.832,0.5')
+    return values
+
+
+def cmd_authority(args: argparse.Namespace) -> int:
+    """The fin-authority bound against the moments the fins must cancel (OFF runs)."""
+    from auv_sil.authority import authority_rows, format_authority
+
+    base = _base_scenario(args)
+    speeds = _float_list('--speeds', args.speeds) if args.speeds else [base.speed]
+    depths = _float_list('--depths', args.depths)
+    encounters = _float_list('--encounters', args.encounters)
+    for u in speeds:  # every condition is checked before anything runs
+        for h in depths:
+            for g in encounters:
+                base.replace(speed=u, depth_m=h, encounter_deg=g)
+    rows = authority_rows(base, depths=depths, encounters=encounters, speeds=speeds)
+    table = format_authority(rows)
+    print(f'Fin authority (steady lift within +-{math.degrees(core_params(base).plant.actuator.angle_max):g} deg) '
+          f'against the roll and pitch moments to cancel, N m; OFF runs of {base.duration_s:g} s, statistics '
+          f'from {base.statistics_from_s:g} s, H13 {base.H13:g} m, seed {base.seed}\n')
+    print(table)
+    if args.out:
+        out = pathlib.Path(args.out)
+        out.parent.mkdir(parents=True, exist_ok=True)
+        out.write_text(table + '\n')
+        print(f'\nwritten: {out}')
     return 0
 
 
@@ -586,6 +623,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument('--force', action='store_true', help='overwrite an existing file')
     p.set_defaults(func=cmd_params)
 
+    p = sub.add_parser('authority', help='the fin-authority bound against the wave and coupling moments (OFF runs)')
+    scenario_args(p)
+    p.add_argument('--speeds', default=None, help='surge speeds, m/s, comma-separated (default: the scenario\'s)')
+    p.add_argument('--depths', default='5,10', help='depths, m, comma-separated (default 5,10)')
+    p.add_argument('--encounters', default='45,90,135', help='encounter angles, deg (default 45,90,135)')
+    p.add_argument('--out', default=None, help='also write the Markdown table to this file')
+    p.set_defaults(func=cmd_authority)
+
     p = sub.add_parser('presets', help='list the presets (named scenario overlays)')
     p.set_defaults(func=cmd_presets)
     _add_bag_commands(sub, scenario_args, graph_args)
@@ -597,7 +642,7 @@ def build_parser() -> argparse.ArgumentParser:
 def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
-    if getattr(args, 'out', '') is None:
+    if getattr(args, 'out', '') is None and args.command == 'campaign':
         import time as _t
         args.out = f'bags/campaign-{_t.strftime("%Y%m%d-%H%M%S")}'
     try:

@@ -81,6 +81,7 @@ class RunRecord:
     fin_angle: NDArray[np.float64]  # (n, 4) rad
     fin_rate: NDArray[np.float64]  # (n, 4) rad/s
     rate_cmd: NDArray[np.float64]  # (n, 4) rad/s
+    nu: NDArray[np.float64]  # (n, 6) body velocity [u v w p q r] relative to the water (FRD)
 
 
 @dataclass
@@ -129,6 +130,7 @@ def run(s: Scenario, *, record: bool = False, fused: bool | None = None,
     if record:
         k_log, m_log = np.empty(n), np.empty(n)
         a_log, w_log, c_log = np.empty((n, 4)), np.empty((n, 4)), np.empty((n, 4))
+        nu_log = np.empty((n, 6))
     wave_prev = [0.0] * 6
     coupled = controller.params.model_terms is not ModelTerms.MEASURED  # needs v, w and rates
     t0 = time.perf_counter()
@@ -152,9 +154,10 @@ def run(s: Scenario, *, record: bool = False, fused: bool | None = None,
         if record:
             k_log[k], m_log[k] = wave[3], wave[4]
             a_log[k], w_log[k], c_log[k] = alpha, omega, out.omega_cmd
+            nu_log[k] = nu
         wave_prev = wave
     wall = time.perf_counter() - t0
-    logs = (k_log, m_log, a_log, w_log, c_log) if record else None
+    logs = (k_log, m_log, a_log, w_log, c_log, nu_log) if record else None
     return _result(s, phi_log, theta_log, logs, wall)
 
 
@@ -172,6 +175,7 @@ def _run_fused(s: Scenario, cores: Cores, record: bool) -> RunResult:
     m = n if record else 0
     k_log, m_log = np.empty(m), np.empty(m)
     a_log, w_log, c_log = np.empty((m, 4)), np.empty((m, 4)), np.empty((m, 4))
+    nu_log = np.empty((m, 6))
     coupled = controller.params.model_terms is not ModelTerms.MEASURED
     feedforward = controller._feedforward
     ps, paux, pkc = plant.kernel_args
@@ -180,11 +184,12 @@ def _run_fused(s: Scenario, cores: Cores, record: bool) -> RunResult:
     bad = engine_jit.run_loop(n, float(tc), n_sub, coupled, feedforward,
                               float(plant.params.vehicle.U0), ps, paux, pkc,
                               *waves.kernel_args, cs, ckc, cout, phi_log, theta_log, record,
-                              k_log, m_log, a_log, w_log, c_log)
+                              k_log, m_log, a_log, w_log, c_log, nu_log)
     wall = time.perf_counter() - t0
     if bad >= 0:  # replay the failing step through the classes for their own exception
         raise RuntimeError(f'fused engine: non-finite input at step {bad} (t = {bad * tc:g} s)')
-    return _result(s, phi_log, theta_log, (k_log, m_log, a_log, w_log, c_log) if record else None, wall)
+    logs = (k_log, m_log, a_log, w_log, c_log, nu_log) if record else None
+    return _result(s, phi_log, theta_log, logs, wall)
 
 
 def _result(s: Scenario, phi_log: NDArray[np.float64], theta_log: NDArray[np.float64],
@@ -196,7 +201,7 @@ def _result(s: Scenario, phi_log: NDArray[np.float64], theta_log: NDArray[np.flo
     stats = run_stats(t_axis, phi_log, theta_log, s.statistics_from_s)
     rec = None
     if logs is not None:
-        k_log, m_log, a_log, w_log, c_log = logs
+        k_log, m_log, a_log, w_log, c_log, nu_log = logs
         rec = RunRecord(t=t_axis, phi=phi_log, theta=theta_log, wave_roll_moment=k_log,
-                        wave_pitch_moment=m_log, fin_angle=a_log, fin_rate=w_log, rate_cmd=c_log)
+                        wave_pitch_moment=m_log, fin_angle=a_log, fin_rate=w_log, rate_cmd=c_log, nu=nu_log)
     return RunResult(scenario=s, stats=stats, record=rec, wall_s=wall, steps=n)

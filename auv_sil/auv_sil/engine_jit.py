@@ -30,7 +30,7 @@ def run_loop(n, tc, n_sub, coupled, feedforward, u0,
              ps, paux, pkc,
              sc, ph, amp, vtt, ust, nub, b0, tm, xbuf, ybuf,
              cs, ckc, cout,
-             phi_log, theta_log, record, k_log, m_log, a_log, w_log, c_log):
+             phi_log, theta_log, record, k_log, m_log, a_log, w_log, c_log, nu_log):
     """Run n control steps; the plant (ps, paux), the controller (cs) and the logs are
     updated in place. Returns -1, or the step k at which the controller or the plant found
     a non-finite input (the run stops there)."""
@@ -83,6 +83,8 @@ def run_loop(n, tc, n_sub, coupled, feedforward, u0,
             c_log[k, 1] = c2
             c_log[k, 2] = c1
             c_log[k, 3] = c2
+            for j in range(6):
+                nu_log[k, j] = nu[j]
         st = plant_jit.step(ps, paux, pkc, c1, c2, c1, c2, wave[1], wave[2], wave[3], wave[4],
                             wave[5], tc, n_sub)
         if st != 0:
