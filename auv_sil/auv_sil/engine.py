@@ -27,6 +27,8 @@ import numpy as np
 from numpy.typing import NDArray
 
 from auv_controller.controller import IntegratedController
+from auv_controller.laws import build_controller
+from auv_controller.observer_smc import ObserverSmcController
 from auv_controller.params import ModelTerms
 from auv_io.frames import roll_pitch_via_rep103 as roll_pitch
 from auv_plant.model import Plant
@@ -46,7 +48,7 @@ class Cores:
 
     plant: Plant
     waves: HullWaveLoads
-    controller: IntegratedController
+    controller: IntegratedController | ObserverSmcController
     motion: BackwardDifference
     sensing: Sensing
 
@@ -62,7 +64,8 @@ def build_cores(s: Scenario, *, compiled: bool | None = None) -> Cores:
     plant = Plant(p.plant, eta0=[0.0, 0.0, s.depth_m, math.radians(s.initial_roll_deg),
                                  math.radians(s.initial_pitch_deg), 0.0], **kw)
     waves = HullWaveLoads(p.waves, s.control_period, **kw)
-    controller = IntegratedController(p.controller, p.plant.vehicle, p.plant.fins, **kw)
+    controller = build_controller(p.controller, p.plant.vehicle, p.plant.fins, p.plant.actuator,
+                                  observer=p.observer, **kw)
     # the sensed state from the same models, seed, tick and sea as the plant node's
     sensing = Sensing(p.sensing, tick=s.control_period, seed=s.seed, sea=waves.sea)
     return Cores(plant=plant, waves=waves, controller=controller,

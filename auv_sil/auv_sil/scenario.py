@@ -34,7 +34,9 @@ from collections.abc import Mapping
 from dataclasses import dataclass, fields
 from typing import Any
 
+from auv_controller.observer_smc import ObserverSmcParams
 from auv_controller.params import (
+    ControlLaw,
     ControllerError,
     ControllerParams,
     ControlMode,
@@ -81,6 +83,14 @@ class Scenario:
     mode: ControlMode = derived(ControllerParams, 'mode')
     disturbance: Disturbance = derived(ControllerParams, 'disturbance')
     model_terms: ModelTerms = derived(ControllerParams, 'model_terms')
+    law: ControlLaw = derived(ControllerParams, 'law')
+    observer_bandwidth: float = derived(ObserverSmcParams, 'observer_bandwidth')
+    attitude_crossover: float = derived(ObserverSmcParams, 'attitude_crossover')
+    attitude_highpass: float = derived(ObserverSmcParams, 'attitude_highpass')
+    servo_lead: float = derived(ObserverSmcParams, 'servo_lead')
+    model_inertia_scale: float = derived(ObserverSmcParams, 'model_inertia_scale')
+    model_restoring_scale: float = derived(ObserverSmcParams, 'model_restoring_scale')
+    model_damping_scale: float = derived(ObserverSmcParams, 'model_damping_scale')
     # --- sea (ITTC two-parameter spectrum [8])
     H13: float = derived(WaveParams, 'H13')
     T1: float | None = derived(WaveParams, 'T1')
@@ -144,6 +154,8 @@ class Scenario:
         extra = ''.join(f'_{value.name.lower()}' for value, default in
                         ((self.model_terms, ModelTerms.FULL), (self.depth_reference, DepthReference.NOMINAL))
                         if value is not default)
+        if self.law is not ControlLaw.PAPER_SMC:
+            extra += f'_{self.law.name.lower()}'
         if self.preset != 'paper':
             extra += f'_{self.preset}'
         return (f'd{self.depth_m:02.0f}_g{self.encounter_deg:03.0f}_{self.mode.name.lower()}_{dist}'
@@ -215,6 +227,7 @@ class Scenario:
             params.plant.validate()
             params.controller.validate()
             params.sensing.validate(self.control_period)
+            params.observer.validate()
         except (WaveError, PlantParamError, ControllerError) as err:
             raise ScenarioError(str(err)) from err
         from auv_sil.presets import check_name  # local: presets import this module
@@ -232,6 +245,7 @@ class CoreParams:
     controller: ControllerParams
     initial: InitialCondition
     sensing: SensingParams
+    observer: ObserverSmcParams
 
 
 def core_params(s: Scenario) -> CoreParams:
@@ -246,7 +260,12 @@ def core_params(s: Scenario) -> CoreParams:
                        depth_reference=s.depth_reference, nominal_depth=s.depth_m,
                        rho=vehicle.rho, g=vehicle.g)
     controller = ControllerParams(mode=s.mode, disturbance=s.disturbance, T=s.control_period,
-                                  model_terms=s.model_terms)
+                                  model_terms=s.model_terms, law=s.law)
+    observer = ObserverSmcParams(observer_bandwidth=s.observer_bandwidth, attitude_highpass=s.attitude_highpass,
+                                 attitude_crossover=s.attitude_crossover,
+                                 servo_lead=s.servo_lead, model_inertia_scale=s.model_inertia_scale,
+                                 model_restoring_scale=s.model_restoring_scale,
+                                 model_damping_scale=s.model_damping_scale)
     rate = s.control_rate_hz  # the IMU and the fin encoder report at the control rate
     sensing = SensingParams(
         mode=s.sensors,
@@ -257,7 +276,7 @@ def core_params(s: Scenario) -> CoreParams:
                       noise_fraction=s.dvl_noise_fraction, latency=s.dvl_latency),
         depth=DepthParams(noise_std=s.depth_noise_std),
         encoder=FinEncoderParams(bits=s.encoder_bits, rate_hz=rate))
-    return CoreParams(waves=waves, plant=plant, controller=controller, sensing=sensing,
+    return CoreParams(waves=waves, plant=plant, controller=controller, sensing=sensing, observer=observer,
                       initial=InitialCondition(depth_m=s.depth_m, initial_roll_deg=s.initial_roll_deg,
                                                initial_pitch_deg=s.initial_pitch_deg))
 

@@ -1,0 +1,314 @@
+"""The wave-free stabiliser: disturbance-observer sliding-mode control of roll and pitch.
+
+Pure Python (no rclpy). It reads only what the realistic vehicle's drivers publish: the
+AHRS attitude and gyro rates (``/auv/imu``) and the encoder fin angles
+(``/auv/fins/state``); no wave wrench, no water-relative velocity. It commands fin rates
+(``FinRateCommand``) that move each fin's servo reference to the allocated angle.
+
+Model (per axis, decoupled; docs/observer_smc.md, the plant's rows [2], [3]):
+
+    roll:  I_r p_dot = U0 b22 p - zG W cos(theta) sin(phi) + K_fin(alpha) + D_K
+    pitch: I_p q_dot = U0 d22 q - zG W sin(theta)          + M_fin(alpha) + D_M
+
+with I_r = a22, I_p = c22 (the mass-matrix diagonal), K_fin, M_fin the fins' steady lift
+at U0 (``auv_plant.fin_lift``, rows c, d: K = c . f(alpha), M = d . f(alpha),
+f = sin(alpha) cos(alpha)), and D_K, D_M the lumped disturbance: the waves plus every
+coupling the rows leave out (sway, yaw, heave, the seed's flapping terms, model error).
+
+1. **Extended-state observer** (per axis, on the gyro rate; forward Euler at T):
+       e = p_m - p_hat
+       p_hat += T [(U0 b22 p_hat - zG W cos(theta_m) sin(phi_m) + K_fin + D_hat) / I_r + 2 w_o e]
+       D_hat += T I_r w_o^2 e
+   Error dynamics: a double pole at -w_o (``observer_bandwidth``); D_hat follows D with
+   (2 w_o s + w_o^2)/(s + w_o)^2. K_fin is computed from the MEASURED fin angles, so the
+   observer sees what the fins really do: no wind-up at the angle and rate limits.
+2. **High-pass** (``attitude_highpass``, first order) of the measured attitude and of D_hat:
+   the AHRS error is slow (a Gauss-Markov process of about 10 s, 0.3 deg RMS, larger than
+   the wave-induced roll); regulating the measured attitude to zero would write that error
+   onto the true attitude. The stabiliser acts in the wave band only.
+3. **Sliding surface and control** (the sliding-mode structure of the seed, with the
+   observer in place of the wave feedforward and of the model inversion):
+       s = p_m + lambda phi_hp
+       K_des = -D_hp - I_r (lambda p_m + k s + eta sat(s / eps))
+   giving s_dot = -k s - eta sat(s/eps) + (D - D_hat)/I_r on the linear model. The
+   vehicle's own damping and restoring moments are kept, not cancelled.
+4. **Allocation with roll priority** within the angle limit: the pure-roll fin pattern
+   f_i = a sign(c_i) and the pure-pitch pattern f_i = b sign(d_i) (the fins' left-right and
+   fore-aft symmetry makes them orthogonal); |a| <= F = f(angle_max), then
+   |b| <= F - |a| (pitch gets what roll leaves). alpha_i = asin(2 f_i) / 2.
+5. **Servo reference within the rate limit**: the reference is kept within the servo's
+   linear band T_s rate_max of the measured fin angle (the servo then never slews: no
+   rate-limit wind-up) and within the stops, optionally led by ``servo_lead`` x T_s of its
+   own rate (inverting part of the servo lag); the command is the rate that moves the
+   servo's reference there in one period, (alpha_ref - r_hat)/T, r_hat the reference the
+   previous command left (re-synchronised to the measured angle if it is off by more than
+   the band, e.g. after a fault).
+
+Gains scale with speed through the lift rows (U0^2) and the hydrodynamic damping (U0).
+"""
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+from auv_io.spec import check_fields, param
+from auv_plant.actuator import ActuatorParams
+from auv_plant.fin_lift import FinLiftParams
+from auv_plant.params import VehicleParams
+
+from .controller import ControllerOutput
+from .params import ControllerInputError, ControllerParamError, ControllerParams, ControlMode
+
+__all__ = ['ObserverSmcController', 'ObserverSmcParams', 'EsoAxis']
+
+
+@dataclass(frozen=True, kw_only=True)
+class ObserverSmcParams:
+    """Gains of the wave-free law (choices of this bench; docs/observer_smc.md)."""
+
+    observer_bandwidth: float = param(4.0, unit='rad/s', low=0.0, high=50.0, low_open=True,
+                                      doc='extended-state observer bandwidth w_o (double pole)',
+                                      source='design: 2x the highest wave encounter frequency of the sea band, '
+                                             'below the flapping-term and sensor-noise region')
+    attitude_crossover: float = param(0.05, unit='rad/s', low=0.0, high=10.0, low_open=True,
+                                      doc='crossover of the complementary filter: the AHRS attitude below it, '
+                                          'the integrated gyro rates above',
+                                      source='design: the AHRS error (0.3 deg, 10 s) is as large as the wave '
+                                             'roll in the wave band; the gyro (0.01 deg/s/sqrt(Hz)) is not')
+    attitude_highpass: float = param(0.1, unit='rad/s', low=0.0, high=5.0,
+                                     doc='corner of the high-pass on the measured attitude and the disturbance '
+                                         'estimate (0: none)',
+                                     source='design: above the AHRS error band (10 s correlation), below the '
+                                            'wave band')
+    lambda_roll: float = param(1.0, unit='1/s', low=0.0, high=100.0, doc='sliding-surface slope, roll',
+                               source='design')
+    k_roll: float = param(1.0, unit='1/s', low=0.0, high=100.0, doc='linear reaching rate, roll', source='design')
+    eta_roll: float = param(0.002, unit='rad/s^2', low=0.0, high=10.0, doc='switching gain, roll',
+                            source='design: about the observer residual')
+    lambda_pitch: float = param(1.0, unit='1/s', low=0.0, high=100.0, doc='sliding-surface slope, pitch',
+                                source='design')
+    k_pitch: float = param(1.0, unit='1/s', low=0.0, high=100.0, doc='linear reaching rate, pitch',
+                           source='design')
+    eta_pitch: float = param(0.002, unit='rad/s^2', low=0.0, high=10.0, doc='switching gain, pitch',
+                             source='design')
+    boundary: float = param(0.01, unit='rad/s', low=0.0, high=10.0, low_open=True,
+                            doc='boundary layer eps of sat(s/eps)', source='design: above the gyro noise')
+    servo_lead: float = param(0.0, low=0.0, high=1.0,
+                              doc='fraction of the servo time constant the reference leads by (0: none)',
+                              source='design')
+    # the controller's model against the plant's (robustness studies; 1: the plant's own)
+    model_inertia_scale: float = param(1.0, low=0.1, high=10.0, doc='factor on the model inertias I_r, I_p',
+                                       source='1: the plant\'s a22, c22')
+    model_restoring_scale: float = param(1.0, low=0.0, high=10.0, doc='factor on the model restoring zG W',
+                                         source='1: the plant\'s zG W')
+    model_damping_scale: float = param(1.0, low=0.0, high=10.0, doc='factor on the model damping U0 b22, U0 d22',
+                                       source='1: the plant\'s')
+
+    def validate(self) -> ObserverSmcParams:
+        check_fields(self, error=ControllerParamError)
+        return self
+
+
+class EsoAxis:
+    """One axis of the extended-state observer (rate and lumped disturbance)."""
+
+    def __init__(self, inertia: float, damping: float, bandwidth: float, T: float) -> None:
+        self.inertia = inertia
+        self.damping = damping  # U0 b22 (roll) or U0 d22 (pitch), N m s
+        self.l1 = 2.0 * bandwidth
+        self.l2 = bandwidth * bandwidth
+        self.T = T
+        self.rate = 0.0
+        self.d = 0.0
+
+    def reset(self, rate: float) -> None:
+        self.rate = rate
+        self.d = 0.0
+
+    def update(self, rate_m: float, restoring: float, fin_moment: float) -> float:
+        """One step with the measured rate, the restoring moment -zG W ... and the fins'
+        moment (N m); returns the disturbance estimate (N m)."""
+        e = rate_m - self.rate
+        acc = (self.damping * self.rate + restoring + fin_moment + self.d) / self.inertia
+        self.rate += self.T * (acc + self.l1 * e)
+        self.d += self.T * self.inertia * self.l2 * e
+        return self.d
+
+
+class _Complementary:
+    """First-order complementary filter: x = a (x_prev + T rate) + (1 - a) x_m, a = 1/(1 + w_c T):
+    the measured angle x_m below w_c, the integrated rate above."""
+
+    def __init__(self, crossover: float, T: float) -> None:
+        self.a = 1.0 / (1.0 + crossover * T)
+        self.T = T
+        self.x = 0.0
+
+    def reset(self, x: float) -> None:
+        self.x = x
+
+    def __call__(self, x_m: float, rate: float) -> float:
+        self.x = self.a * (self.x + self.T * rate) + (1.0 - self.a) * x_m
+        return self.x
+
+
+class _HighPass:
+    """First-order high-pass y' = -w y + x' (backward Euler: y = a (y_prev + x - x_prev))."""
+
+    def __init__(self, corner: float, T: float) -> None:
+        self.a = 1.0 / (1.0 + corner * T)
+        self.on = corner > 0.0
+        self.x = 0.0
+        self.y = 0.0
+
+    def reset(self, x: float) -> None:
+        self.x, self.y = x, 0.0
+
+    def __call__(self, x: float) -> float:
+        if not self.on:
+            return x
+        self.y = self.a * (self.y + x - self.x)
+        self.x = x
+        return self.y
+
+
+def _sat(x: float) -> float:
+    return 1.0 if x > 1.0 else (-1.0 if x < -1.0 else x)
+
+
+class ObserverSmcController:
+    """The wave-free law (module docstring); ``step`` has the signature of
+    ``IntegratedController.step`` and returns a ``ControllerOutput`` (s1, s2 = the sliding
+    surfaces; eps1, eps2 = the disturbance estimates D_hat (N m); M_roll_des, M_pitch_des =
+    the allocated moments; saturated = the allocation clipped a demand)."""
+
+    compiled = False  # plain Python at the realistic vehicle's 100 Hz (docs/observer_smc.md)
+
+    def __init__(self, params: ControllerParams, vehicle: VehicleParams, actuator: ActuatorParams,
+                 law: ObserverSmcParams | None = None, lift: FinLiftParams | None = None) -> None:
+        self.params = params.validate()
+        self.law = (law or ObserverSmcParams()).validate()
+        self.vehicle = vehicle.validate()
+        self.actuator = actuator.validate()
+        self.lift = (lift or FinLiftParams.seed_fins()).validate()
+        a, b = vehicle.lateral_matrices()
+        c, d = vehicle.vertical_matrices()
+        u0 = vehicle.U0
+        T = params.T
+        lw = self.law
+        self.I_r = lw.model_inertia_scale * a[1][1]
+        self.I_p = lw.model_inertia_scale * c[1][1]
+        self.zgw = lw.model_restoring_scale * vehicle.zG * vehicle.W
+        damp = lw.model_damping_scale * u0
+        self.eso_r = EsoAxis(self.I_r, damp * b[1][1], lw.observer_bandwidth, T)
+        self.eso_p = EsoAxis(self.I_p, damp * d[1][1], lw.observer_bandwidth, T)
+        self.hp = [_HighPass(lw.attitude_highpass, T) for _ in range(4)]  # phi, theta, D_K, D_M
+        self.cf = [_Complementary(lw.attitude_crossover, T) for _ in range(2)]  # phi, theta
+        rows_c, rows_d = self.lift.moment_rows(u0)
+        self.c = [float(x) for x in rows_c]
+        self.d = [float(x) for x in rows_d]
+        self.sum_c = sum(abs(x) for x in self.c)
+        self.sum_d = sum(abs(x) for x in self.d)
+        self.sign_c = [math.copysign(1.0, x) for x in self.c]
+        self.sign_d = [math.copysign(1.0, x) for x in self.d]
+        amax = actuator.angle_max
+        self.F = math.sin(amax) * math.cos(amax) if self.lift.law == 'sincos' else amax
+        self.amax = amax
+        self.band = actuator.time_constant * actuator.rate_max
+        self.Ts = actuator.time_constant
+        self.T = T
+        self.reset()
+
+    def reset(self) -> None:
+        """Back to the state before the first step (observer, filters, reference)."""
+        self._started = False
+        self.ref = [0.0] * 4
+        self.alpha_des_prev = [0.0] * 4
+
+    def _f(self, alpha: float) -> float:
+        return math.sin(alpha) * math.cos(alpha) if self.lift.law == 'sincos' else alpha
+
+    def _f_inv(self, f: float) -> float:
+        return 0.5 * math.asin(2.0 * f) if self.lift.law == 'sincos' else f
+
+    def step(self, t: float, phi: float, theta: float, p: float, q: float, r: float,
+             alpha: Sequence[float] | None = None, omega: Sequence[float] | None = None,
+             wave_wrench: Sequence[float] | None = None, **_unused: float | None) -> ControllerOutput:
+        """One control period from the measured attitude, rates and fin angles; the wave
+        wrench and the velocities are not read (the law has no wave knowledge)."""
+        if alpha is None:
+            raise ControllerInputError('alpha: the observer law needs the measured fin angles')
+        al = [float(x) for x in alpha]
+        values = (phi, theta, p, q, *al)
+        if not all(-math.inf < v < math.inf for v in values):
+            raise ControllerInputError(f'non-finite input (phi, theta, p, q, alpha) = {values!r}')
+        if not self._started:
+            self.eso_r.reset(p)
+            self.eso_p.reset(q)
+            self.cf[0].reset(phi)
+            self.cf[1].reset(theta)
+            for h, x in zip(self.hp, (phi, theta, 0.0, 0.0)):
+                h.reset(x)
+            self.ref = list(al)
+            self.alpha_des_prev = list(al)
+            self._started = True
+        # 0. the attitude: the AHRS below the crossover, the integrated gyro (Euler rates) above
+        sph, cph, tth = math.sin(phi), math.cos(phi), math.tan(theta)
+        phi = self.cf[0](phi, p + tth * (q * sph + r * cph))
+        theta = self.cf[1](theta, q * cph - r * sph)
+        # 1. the fins' moments from the measured angles; the observer
+        f_meas = [self._f(a) for a in al]
+        k_fin = sum(ci * fi for ci, fi in zip(self.c, f_meas))
+        m_fin = sum(di * fi for di, fi in zip(self.d, f_meas))
+        cth = math.cos(theta)
+        d_k = self.eso_r.update(p, -self.zgw * cth * math.sin(phi), k_fin)
+        d_m = self.eso_p.update(q, -self.zgw * math.sin(theta), m_fin)
+        # 2. the wave band only
+        hp_phi, hp_theta, hp_dk, hp_dm = self.hp
+        phi_h, theta_h = hp_phi(phi), hp_theta(theta)
+        d_kh, d_mh = hp_dk(d_k), hp_dm(d_m)
+        # 3. sliding surfaces and demanded moments
+        lw = self.law
+        mode = self.params.mode
+        p_f, q_f = self.eso_r.rate, self.eso_p.rate  # the observer's rates: the gyro noise filtered
+        s1 = p_f + lw.lambda_roll * phi_h
+        s2 = q_f + lw.lambda_pitch * theta_h
+        k_des = -d_kh - self.I_r * (lw.lambda_roll * p_f + lw.k_roll * s1 + lw.eta_roll * _sat(s1 / lw.boundary))
+        m_des = -d_mh - self.I_p * (lw.lambda_pitch * q_f + lw.k_pitch * s2 + lw.eta_pitch * _sat(s2 / lw.boundary))
+        if mode is ControlMode.OFF:
+            k_des = m_des = 0.0
+        elif mode is ControlMode.ROLL_ONLY:
+            m_des = 0.0
+        # 4. allocation, roll first
+        F = self.F
+        a_roll = k_des / self.sum_c
+        saturated = False
+        if abs(a_roll) > F:
+            a_roll, saturated = math.copysign(F, a_roll), True
+        b_pitch = m_des / self.sum_d
+        room = F - abs(a_roll)
+        if abs(b_pitch) > room:
+            b_pitch, saturated = math.copysign(room, b_pitch), True
+        k_alloc = a_roll * self.sum_c
+        m_alloc = b_pitch * self.sum_d
+        alpha_des = [self._f_inv(a_roll * sc + b_pitch * sd) for sc, sd in zip(self.sign_c, self.sign_d)]
+        if mode is ControlMode.OFF:
+            alpha_des = [0.0] * 4
+        # 5. the servo reference: led, within the stops and the linear band of the measured angle
+        lead = lw.servo_lead * self.Ts / self.T
+        band, amax = self.band, self.amax
+        cmd = []
+        for i in range(4):
+            ref = alpha_des[i] + lead * (alpha_des[i] - self.alpha_des_prev[i])
+            lo, hi = max(-amax, al[i] - band), min(amax, al[i] + band)
+            ref = lo if ref < lo else (hi if ref > hi else ref)
+            if abs(self.ref[i] - al[i]) > 1.5 * band:  # out of step (a fault, a held reference)
+                self.ref[i] = al[i]
+            cmd.append((ref - self.ref[i]) / self.T)
+            self.ref[i] = ref
+        self.alpha_des_prev = alpha_des
+        om = list(omega) if omega is not None else [0.0] * 4
+        omegadot = tuple((c - w) / self.T for c, w in zip(cmd, om))
+        return ControllerOutput(tuple(cmd), omegadot, s1, s2, d_k, d_m, k_alloc, m_alloc,  # type: ignore[arg-type]
+                                saturated, False, False)
