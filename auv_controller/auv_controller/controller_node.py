@@ -27,11 +27,13 @@ auv_controller/config/controller.yaml``.
 """
 from __future__ import annotations
 
+import dataclasses
 from collections.abc import Mapping
 
 import math
 import sys
 
+from auv_plant.actuator import ActuatorParams
 from auv_plant.fins import FinParams
 from auv_io.frames import frd_flu3, frd_flu6, quaternion_enu_to_euler_ned
 from auv_plant.params import Lockstep, VehicleParams
@@ -49,7 +51,8 @@ from rclpy.qos import QoSProfile
 from sensor_msgs.msg import Imu, JointState
 
 from auv_controller.allocation import safe_command
-from auv_controller.controller import IntegratedController
+from auv_controller.laws import build_controller
+from auv_controller.observer_smc import ObserverSmcParams
 from auv_controller.inputs import (FAULT_TEXT, MAX_PENDING, Fault, LatestInputs, SampleMatcher, StepInputs,
                                    VelocityDifferencer)
 from auv_controller.params import ControllerError, ControllerParams, Disturbance, ModelTerms
@@ -67,7 +70,8 @@ class ControllerNode:
         self.topics = dict(TOPICS) | dict(topics)
         self.node = node
         d = lambda *a, **k: declare(node, *a, **k)  # noqa: E731
-        core = {name: declare_field(node, ControllerParams, name) for name in ('mode', 'disturbance', 'model_terms')}
+        core = {name: declare_field(node, ControllerParams, name)
+                for name in ('mode', 'disturbance', 'model_terms', 'law')}
         rate = declare_field(node, Lockstep, 'control_rate_hz', description='control rate 1/T (sample period '
                              'of [49])')
         self.trigger = d('trigger', 'sample', 'sample: one step per IMU sample (SIL); timer: own rate',
@@ -93,16 +97,31 @@ class ControllerNode:
                               'C_pitch', 'k_prime', 'eta', 'cos_floor', 'adapt_eps')}
         speed = declare_field(node, VehicleParams, 'U0', name='speed',
                               description='surge speed U0 the inversion [40], [47] assumes')
+        # the wave-free law's gains (observer.*) and the fin servo it commands within (actuator.*)
+        observer = {name: declare_field(node, ObserverSmcParams, name, name=f'observer.{name}')
+                    for name in (f.name for f in dataclasses.fields(ObserverSmcParams))}
+        deg = 180.0 / math.pi
+        actuator = {
+            'angle_max': declare_field(node, ActuatorParams, 'angle_max', name='actuator.angle_max_deg', scale=deg,
+                                       unit='deg'),
+            'rate_max': declare_field(node, ActuatorParams, 'rate_max', name='actuator.rate_max_deg_s', scale=deg,
+                                      unit='deg/s'),
+            'time_constant': declare_field(node, ActuatorParams, 'time_constant', name='actuator.time_constant_s')}
         try:
             self.params = ControllerParams(T=1.0 / rate, **core, **gains).validate()
-            self.core = IntegratedController(self.params, VehicleParams(U0=speed), FinParams())
+            vehicle, act = VehicleParams(U0=speed), ActuatorParams(**actuator)
+            law = ObserverSmcParams(**observer)
+
+            def build():  # noqa: ANN202
+                return build_controller(self.params, vehicle, FinParams(), act, observer=law)
+
+            self.core = build()
             # The first call of a compiled kernel loads it from numba's cache (0.3-1.5 s on a
             # loaded machine): make that call now, on a throwaway core, so that the first
             # control step on a vehicle's wall clock is not late and its inputs not stale.
             coupled_zero = {} if self.params.model_terms is ModelTerms.MEASURED else \
                 {'v': 0.0, 'w': 0.0, 'vdot': 0.0, 'wdot': 0.0, 'rdot': 0.0}
-            IntegratedController(self.params, VehicleParams(U0=speed), FinParams()).step(
-                0.0, 0.0, 0.0, 0.0, 0.0, 0.0, [0.0] * 4, [0.0] * 4, [0.0] * 6, **coupled_zero)
+            build().step(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, [0.0] * 4, [0.0] * 4, [0.0] * 6, **coupled_zero)
         except (ControllerError, ValueError) as err:
             raise ParamError(str(err)) from err
         self.tc_ns = int(round(1e9 / rate))

@@ -67,15 +67,20 @@ __all__ = ['ObserverSmcController', 'ObserverSmcParams', 'EsoAxis']
 class ObserverSmcParams:
     """Gains of the wave-free law (choices of this bench; docs/observer_smc.md)."""
 
-    observer_bandwidth: float = param(4.0, unit='rad/s', low=0.0, high=50.0, low_open=True,
-                                      doc='extended-state observer bandwidth w_o (double pole)',
-                                      source='design: 2x the highest wave encounter frequency of the sea band, '
-                                             'below the flapping-term and sensor-noise region')
-    attitude_crossover: float = param(0.05, unit='rad/s', low=0.0, high=10.0, low_open=True,
+    observer_bandwidth: float = param(12.0, unit='rad/s', low=0.0, high=50.0, low_open=True,
+                                      doc='extended-state observer bandwidth w_o of the roll axis (double pole)',
+                                      source='design: tuned on the realistic preset, 90 deg, 60 s, seed 1 '
+                                             '(docs/observer_smc.md): 2 -> 48 %, 8 -> 90 %, 12 -> 92 %, 16 -> 91 % roll')
+    observer_bandwidth_pitch: float = param(12.0, unit='rad/s', low=0.0, high=50.0, low_open=True,
+                                            doc='extended-state observer bandwidth of the pitch axis',
+                                            source='design: tuned as the roll axis (3 -> 54 %, 6 -> 68 %, 12 -> '
+                                                   '70 % pitch at 90 deg)')
+    attitude_crossover: float = param(0.01, unit='rad/s', low=0.0, high=10.0, low_open=True,
                                       doc='crossover of the complementary filter: the AHRS attitude below it, '
                                           'the integrated gyro rates above',
                                       source='design: the AHRS error (0.3 deg, 10 s) is as large as the wave '
-                                             'roll in the wave band; the gyro (0.01 deg/s/sqrt(Hz)) is not')
+                                             'roll in the wave band, the gyro (0.01 deg/s/sqrt(Hz)) is not; '
+                                             '0.2 -> -37 %, 0.05 -> 68 %, 0.01 -> 75 % roll at 90 deg')
     attitude_highpass: float = param(0.1, unit='rad/s', low=0.0, high=5.0,
                                      doc='corner of the high-pass on the measured attitude and the disturbance '
                                          'estimate (0: none)',
@@ -202,7 +207,7 @@ class ObserverSmcController:
         self.zgw = lw.model_restoring_scale * vehicle.zG * vehicle.W
         damp = lw.model_damping_scale * u0
         self.eso_r = EsoAxis(self.I_r, damp * b[1][1], lw.observer_bandwidth, T)
-        self.eso_p = EsoAxis(self.I_p, damp * d[1][1], lw.observer_bandwidth, T)
+        self.eso_p = EsoAxis(self.I_p, damp * d[1][1], lw.observer_bandwidth_pitch, T)
         self.hp = [_HighPass(lw.attitude_highpass, T) for _ in range(4)]  # phi, theta, D_K, D_M
         self.cf = [_Complementary(lw.attitude_crossover, T) for _ in range(2)]  # phi, theta
         rows_c, rows_d = self.lift.moment_rows(u0)

@@ -10,6 +10,7 @@
     mode: integrated  # what the fins are asked to do (default: the paper's integrated controller); one of: off, roll_only, integrated
     disturbance: feedforward  # wave knowledge: feedforward of the wave wrench, or none (default: seed [40], [47]); one of: none, feedforward
     model_terms: full  # terms of the inversion [40]/[47]: measured (IMU and fins only), paper (+ v, w terms as printed), full (+ rigid-body m zG v_dot) (default: the paper's experiment (docs/controller_findings.md)); one of: measured, paper, full
+    law: paper_smc  # control law: paper_smc (the seed's integrated sliding-mode controller) or observer_smc (the wave-free disturbance-observer sliding-mode law, docs/observer_smc.md) (default: the seed: paper_smc); one of: paper_smc, observer_smc
     control_rate_hz: 1000.0  # control rate 1/T (sample period of [49]) (default: seed [49]: T = 1 ms) [Hz]
     trigger: sample  # sample: one step per IMU sample (SIL); timer: own rate; one of: sample, timer
     qos: auto  # QoS of the topics: lockstep (reliable, keep all: the SIL graph), vehicle (inputs best effort, newest 10, matching a driver's sensor QoS; outputs reliable, newest 10), auto (lockstep with trigger sample, vehicle with trigger timer); one of: auto, lockstep, vehicle
@@ -32,4 +33,22 @@
     gains.cos_floor: 0.02  # floor on |cos(alpha)| in w_dot = (F/cos(alpha) - a1 w|w|)/a2 (default: docs/model.md 8.4)
     gains.adapt_eps: true  # tune eps1, eps2 by the adaptive neuron [30-33]
     speed: 1.832  # surge speed U0 the inversion [40], [47] assumes (default: nps-auv-ii.md: 6 ft/s) [m/s]
+    observer.observer_bandwidth: 12.0  # extended-state observer bandwidth w_o of the roll axis (double pole) (default: design: tuned on the realistic preset, 90 deg, 60 s, seed 1 (docs/observer_smc.md): 2 -> 48 %, 8 -> 90 %, 12 -> 92 %, 16 -> 91 % roll) [rad/s]
+    observer.observer_bandwidth_pitch: 12.0  # extended-state observer bandwidth of the pitch axis (default: design: tuned as the roll axis (3 -> 54 %, 6 -> 68 %, 12 -> 70 % pitch at 90 deg)) [rad/s]
+    observer.attitude_crossover: 0.01  # crossover of the complementary filter: the AHRS attitude below it, the integrated gyro rates above (default: design: the AHRS error (0.3 deg, 10 s) is as large as the wave roll in the wave band, the gyro (0.01 deg/s/sqrt(Hz)) is not; 0.2 -> -37 %, 0.05 -> 68 %, 0.01 -> 75 % roll at 90 deg) [rad/s]
+    observer.attitude_highpass: 0.1  # corner of the high-pass on the measured attitude and the disturbance estimate (0: none) (default: design: above the AHRS error band (10 s correlation), below the wave band) [rad/s]
+    observer.lambda_roll: 1.0  # sliding-surface slope, roll (default: design) [1/s]
+    observer.k_roll: 1.0  # linear reaching rate, roll (default: design) [1/s]
+    observer.eta_roll: 0.002  # switching gain, roll (default: design: about the observer residual) [rad/s^2]
+    observer.lambda_pitch: 1.0  # sliding-surface slope, pitch (default: design) [1/s]
+    observer.k_pitch: 1.0  # linear reaching rate, pitch (default: design) [1/s]
+    observer.eta_pitch: 0.002  # switching gain, pitch (default: design) [rad/s^2]
+    observer.boundary: 0.01  # boundary layer eps of sat(s/eps) (default: design: above the gyro noise) [rad/s]
+    observer.servo_lead: 0.0  # fraction of the servo time constant the reference leads by (0: none) (default: design)
+    observer.model_inertia_scale: 1.0  # factor on the model inertias I_r, I_p (default: 1: the plant's a22, c22)
+    observer.model_restoring_scale: 1.0  # factor on the model restoring zG W (default: 1: the plant's zG W)
+    observer.model_damping_scale: 1.0  # factor on the model damping U0 b22, U0 d22 (default: 1: the plant's)
+    actuator.angle_max_deg: 20.0  # fin angle stop (default: MSS npsauv.m: 20 deg) [deg]
+    actuator.rate_max_deg_s: 59.99999999999999  # fin rate limit (limited and servo modes) (default: ASSUMPTION: 60 deg/s (no published fin rate for NPS AUV II, REMUS, Iver or Bluefin; docs/realistic-vehicle.md, sensitivity in docs/results.md)) [deg/s]
+    actuator.time_constant_s: 0.1  # time constant T of the first-order fin servo lag (servo mode) (default: MSS npsauv.m: T_actuator = 0.1 s (first-order lag)) [s]
     clock_source: topic  # with use_sim_time: topic = subscribe /clock (rclpy default); stamps = follow the stamps of the lockstep messages (no /clock reader, used by the SIL runner); one of: topic, stamps

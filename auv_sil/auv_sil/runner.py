@@ -179,6 +179,12 @@ def node_parameters(s: Scenario, *, bag_dir: pathlib.Path, options: GraphOptions
                                            '/waves/elevation=1']},
         'controller': {**common, 'mode': c.mode.name.lower(), 'disturbance': c.disturbance.name.lower(),
                        'trigger': 'sample', 'speed': float(s.speed), 'model_terms': c.model_terms.name.lower(),
+                       'law': c.law.name.lower(),
+                       **{f'observer.{f.name}': float(getattr(p.observer, f.name))
+                          for f in dataclasses.fields(p.observer)},
+                       'actuator.angle_max_deg': math.degrees(pl.actuator.angle_max),
+                       'actuator.rate_max_deg_s': math.degrees(pl.actuator.rate_max),
+                       'actuator.time_constant_s': float(pl.actuator.time_constant),
                        **clock,
                        'required_subscribers': ['/auv/fins/cmd=2', '/controller/state=1']},
         'plant': {**common, 'duration_s': float(s.duration_s), 'plant_step_s': float(pl.h),

@@ -85,6 +85,7 @@ class Scenario:
     model_terms: ModelTerms = derived(ControllerParams, 'model_terms')
     law: ControlLaw = derived(ControllerParams, 'law')
     observer_bandwidth: float = derived(ObserverSmcParams, 'observer_bandwidth')
+    observer_bandwidth_pitch: float = derived(ObserverSmcParams, 'observer_bandwidth_pitch')
     attitude_crossover: float = derived(ObserverSmcParams, 'attitude_crossover')
     attitude_highpass: float = derived(ObserverSmcParams, 'attitude_highpass')
     servo_lead: float = derived(ObserverSmcParams, 'servo_lead')
@@ -263,6 +264,7 @@ def core_params(s: Scenario) -> CoreParams:
                                   model_terms=s.model_terms, law=s.law)
     observer = ObserverSmcParams(observer_bandwidth=s.observer_bandwidth, attitude_highpass=s.attitude_highpass,
                                  attitude_crossover=s.attitude_crossover,
+                                 observer_bandwidth_pitch=s.observer_bandwidth_pitch,
                                  servo_lead=s.servo_lead, model_inertia_scale=s.model_inertia_scale,
                                  model_restoring_scale=s.model_restoring_scale,
                                  model_damping_scale=s.model_damping_scale)

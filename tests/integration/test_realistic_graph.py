@@ -158,3 +158,14 @@ def test_realistic_controller_subscribes_to_no_ground_truth_and_no_waves(ros_env
     # the paper preset's controller reads the oracle: the check can fail
     paper = _controller_subscriptions('paper', tmp_path, ros_env)
     assert {'/auv/odom', '/waves/wrench'} <= paper
+
+
+def test_wave_free_law_graph_equals_engine(tmp_path):
+    """The observer law (law: observer_smc) through the graph: its fin commands equal the
+    engine's bit for bit (the same core calls in the same order), on the realistic vehicle."""
+    s, bag = _run(tmp_path, 'observer', duration_s=2.0, transient_s=0.5, law='observer_smc')
+    res = engine.run(s, record=True)
+    n = s.n_steps
+    cmd = np.array([list(m.data.rate) for m in BagReader(bag).messages(topics=['/auv/fins/cmd'], decode=True)])
+    assert np.array_equal(cmd[:n], res.record.rate_cmd)
+    assert np.max(np.abs(res.record.rate_cmd)) > 0.0
