@@ -20,7 +20,8 @@ coupling the rows leave out (sway, yaw, heave, the seed's flapping terms, model 
        p_hat += T [(U0 b22 p_hat - zG W cos(theta_m) sin(phi_m) + K_fin + D_hat) / I_r + 2 w_o e]
        D_hat += T I_r w_o^2 e
    Error dynamics: a double pole at -w_o (``observer_bandwidth``); D_hat follows D with
-   (2 w_o s + w_o^2)/(s + w_o)^2. K_fin is computed from the MEASURED fin angles, so the
+   w_o^2/(s + w_o)^2 (a lag of about 2/w_o at wave frequencies: 9.5 deg at 1 rad/s for
+   w_o = 12 rad/s; tested). K_fin is computed from the MEASURED fin angles, so the
    observer sees what the fins really do: no wind-up at the angle and rate limits.
 2. **High-pass** (``attitude_highpass``, first order) of the measured attitude and of D_hat:
    the AHRS error is slow (a Gauss-Markov process of about 10 s, 0.3 deg RMS, larger than
