@@ -20,6 +20,10 @@ Results:
   rename): mean variances, rms, and the mean efficiency with its 95 % confidence interval
   across seeds (Student t, :func:`mean_ci`).
 
+Both files have a ``case`` column: the name of the run's case (a spec's ``cases``,
+:mod:`auv_sil.sweep_spec`), empty for a spec without cases. A condition is a case and a grid
+point; a controlled run's OFF partner is always of its own case.
+
 A run's identity is :func:`~auv_sil.sweep_spec.run_id`, a hash of its full scenario; a rerun
 on the same folder runs only the runs whose identity has no ``ok`` row yet. A worker that
 dies mid-task loses nothing: the scheduler reruns its task elsewhere, and a row already
@@ -52,7 +56,7 @@ STAT_COLUMNS = ['roll_var_deg2', 'pitch_var_deg2', 'roll_efficiency_pct', 'pitch
                 'roll_std_deg', 'pitch_std_deg', 'roll_sig_amp_deg', 'pitch_sig_amp_deg',
                 'roll_mean_deg', 'pitch_mean_deg', 'n_samples', 'window_s']
 TAIL_COLUMNS = ['wall_s', 'us_per_step', 'worker', 'status', 'reason']
-HEAD_COLUMNS = ['run_id', 'condition_id', 'off_run_id', 'in_grid']
+HEAD_COLUMNS = ['run_id', 'case', 'condition_id', 'off_run_id', 'in_grid']
 #: Seconds to wait for a scheduler given by address.
 CONNECT_TIMEOUT_S = 10.0
 CI_LEVEL = 0.95
@@ -254,8 +258,11 @@ SUMMARY_STATS = ['n_seeds', 'n_ok', 'roll_var_mean_deg2', 'roll_var_lo_deg2', 'r
 def summarise(plan: Plan, rows: Mapping[str, Mapping[str, str]]) -> list[dict[str, Any]]:
     """One record per condition of ``plan``: means over its seeds' ok rows, 95 % CIs.
 
+    A condition is a case and a grid point (its ``case`` column: the spec's case name, empty
+    without cases; its varied columns: the grid's and zips' fields, the cases' fields, mode).
     ``rows``: run_id -> the row of ``runs.csv`` (strings)."""
     varied = list(plan.spec.varied)
+    varied += [f for f in plan.spec.case_fields if f not in varied and f != 'mode']
     if 'mode' not in varied:
         varied.append('mode')
     rest = [c for c in scenario_columns() if c not in varied and c != 'seed']
@@ -266,7 +273,7 @@ def summarise(plan: Plan, rows: Mapping[str, Mapping[str, str]]) -> list[dict[st
     for cid, runs in by_cond.items():
         mapping = runs[0].scenario.to_mapping()
         ok = [rows[r.run_id] for r in runs if r.run_id in rows and rows[r.run_id].get('status') == 'ok']
-        rec: dict[str, Any] = {'condition_id': cid}
+        rec: dict[str, Any] = {'condition_id': cid, 'case': runs[0].case}
         rec.update({k: mapping[k] for k in varied})
         rec['in_grid'] = any(r.in_grid for r in runs)
         rec['n_seeds'] = len(runs)
@@ -399,7 +406,7 @@ def _pending(plan: Plan, log: RunLog) -> tuple[list[dict[str, Any]], int]:
 
 def _record(plan: Plan, batch: Batch, rec: Mapping[str, Any]) -> dict[str, Any]:
     run = plan.by_id[str(rec['run_id'])]
-    out: dict[str, Any] = {'run_id': run.run_id, 'condition_id': run.condition_id,
+    out: dict[str, Any] = {'run_id': run.run_id, 'case': run.case, 'condition_id': run.condition_id,
                            'off_run_id': batch.off.run_id if batch.off is not None and batch.off is not run else '',
                            'in_grid': run.in_grid}
     out.update(run.scenario.to_mapping())

@@ -118,8 +118,12 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     todo = sum(1 for r in plan.runs if log is None or not log.done(r.run_id))
     skipped = len(plan.runs) - todo
     extra = f', {plan.baselines_added} OFF baselines added for the efficiencies' if plan.baselines_added else ''
-    print(f'sweep: {len(plan.runs)} runs ({spec.n_points} conditions x {len(spec.seeds)} seeds{extra}); '
+    shape = (f'{spec.n_cases} cases x {spec.n_points} grid points' if spec.cases
+             else f'{spec.n_points} conditions')
+    print(f'sweep: {len(plan.runs)} runs ({shape} x {len(spec.seeds)} seeds{extra}); '
           f'skipped {skipped} already in {out / "runs.csv"}; {todo} to run', flush=True)
+    if spec.cases:
+        print(f'cases: {", ".join(c.name for c in spec.cases)}', flush=True)
     if log is not None and log.cut_bytes:
         print(f'note: cut a partial last line ({log.cut_bytes} bytes) from {out / "runs.csv"} '
               f'(an interrupted write); its run runs again', flush=True)

@@ -8,6 +8,8 @@
   seeds with its 95 % confidence band, one curve per encounter angle, one panel per
   combination of the other varied fields: ``efficiency_vs_hs_<roll|pitch>_<mode>.png``.
 
+A spec with ``cases`` gets one panel per case (and combination of the other varied fields).
+
 Quantities are the summary's (:func:`auv_sil.sweep.summarise`): rms = sqrt(mean variance
 over the seeds).
 """
@@ -87,12 +89,13 @@ def make_plots(plan: Plan, summary: Sequence[Mapping[str, Any]], out_dir: pathli
         return []
     paths: list[pathlib.Path] = []
     modes = sorted({str(r['mode']) for r in records})
+    cases = ['case'] if plan.spec.cases else []  # one panel (at least) per case
     if _varied(plan, records, 'encounter_deg'):
         curve = 'H13' if _varied(plan, records, 'H13') else ('speed' if _varied(plan, records, 'speed') else None)
         skip = {'encounter_deg', 'mode'} | _axis_mates(plan, 'encounter_deg')
         if curve:
             skip |= _axis_mates(plan, curve)
-        panel_fields = [f for f in plan.spec.varied if f not in skip]
+        panel_fields = cases + [f for f in plan.spec.varied if f not in skip]
         for mode in modes:
             mine = [r for r in records if str(r['mode']) == mode]
             for qname, (column, label, controlled_only) in POLAR_QUANTITIES.items():
@@ -105,7 +108,7 @@ def make_plots(plan: Plan, summary: Sequence[Mapping[str, Any]], out_dir: pathli
                                       f'(0 following, 90 beam, 180 head seas)')
     if _varied(plan, records, 'H13'):
         skip = {'H13', 'mode', 'encounter_deg'} | _axis_mates(plan, 'H13')
-        panel_fields = [f for f in plan.spec.varied if f not in skip]
+        panel_fields = cases + [f for f in plan.spec.varied if f not in skip]
         curve = 'encounter_deg' if _varied(plan, records, 'encounter_deg') else None
         for mode in modes:
             if mode == 'off':

@@ -188,6 +188,35 @@ def test_small_sweep_rows_summary_resume_and_changed_field(client, tmp_path):
     assert len(res.summary) == 4  # the summary covers the spec's conditions only
 
 
+def test_a_sweep_of_cases_names_them_pairs_within_them_and_a_rename_reruns_nothing(client, tmp_path):
+    out = tmp_path / 'sweep'
+    spec = {'base': SHORT, 'grid': {'mode': ['off', 'integrated']}, 'seeds': 1,
+            'cases': [{'name': 'paper'}, {'name': 'servo', 'actuator': 'servo'}]}
+    res = run_sweep(plan(parse_spec(spec)), out, client)
+    rows = read_rows(out / 'runs.csv')
+    assert res.ran == len(rows) == 4 and res.failed == 0 and list(rows[0])[:2] == ['run_id', 'case']
+    by = {(r['case'], r['mode']): r for r in rows}
+    assert by[('servo', 'integrated')]['actuator'] == 'servo' and by[('paper', 'integrated')]['actuator'] == 'ideal'
+    for case in ('paper', 'servo'):
+        off, ctl = by[(case, 'off')], by[(case, 'integrated')]
+        assert ctl['off_run_id'] == off['run_id'] and off['actuator'] == ctl['actuator']
+        assert float(ctl['roll_efficiency_pct']) == 100.0 * (float(off['roll_var_deg2']) - float(ctl['roll_var_deg2'])) \
+            / float(off['roll_var_deg2'])
+    # the servo's lag changes the controlled run, not the OFF run (fins at rest)
+    assert by[('servo', 'integrated')]['roll_var_deg2'] != by[('paper', 'integrated')]['roll_var_deg2']
+    assert by[('servo', 'off')]['roll_var_deg2'] == by[('paper', 'off')]['roll_var_deg2']
+    with (out / 'summary.csv').open() as fh:
+        summary = list(csv.DictReader(fh))
+    assert [(s['case'], s['mode']) for s in summary] == [('paper', 'off'), ('paper', 'integrated'),
+                                                        ('servo', 'off'), ('servo', 'integrated')]
+    # a renamed case: the same scenarios, so the same run ids: nothing runs, the summary takes the new name
+    spec['cases'][1]['name'] = 'lagged'
+    before = (out / 'runs.csv').read_bytes()
+    res = run_sweep(plan(parse_spec(spec)), out, client)
+    assert (res.ran, res.skipped) == (0, 4) and (out / 'runs.csv').read_bytes() == before
+    assert [s['case'] for s in res.summary] == ['paper', 'paper', 'lagged', 'lagged']
+
+
 def test_a_torn_last_line_is_cut_and_its_run_runs_again(client, tmp_path):
     out = tmp_path / 'sweep'
     spec = SMALL | {'grid': {'mode': ['off', 'integrated']}, 'seeds': 1}
