@@ -22,7 +22,8 @@ Results:
 
 Both files have a ``case`` column: the name of the run's case (a spec's ``cases``,
 :mod:`auv_sil.sweep_spec`), empty for a spec without cases. A condition is a case and a grid
-point; a controlled run's OFF partner is always of its own case.
+point; a controlled run's OFF partner is always of its own case. ``sil sweep-table DIR``
+(:mod:`auv_sil.sweep_table`) prints a summary as a table, one row per case and grid point.
 
 A run's identity is :func:`~auv_sil.sweep_spec.run_id`, a hash of its full scenario; a rerun
 on the same folder runs only the runs whose identity has no ``ok`` row yet. A worker that

@@ -1,4 +1,5 @@
-"""``sil sweep SPEC.yaml --out DIR``: the command line of a sweep (the only part that prints).
+"""``sil sweep SPEC.yaml --out DIR``: the command line of a sweep (the only part that prints),
+and ``sil sweep-table DIR [--markdown]``: its summary as a table (:mod:`auv_sil.sweep_table`).
 
 Bad input (the spec, a scenario field, too many runs without ``--yes``, an unreachable
 scheduler, a folder that is not a sweep's) gets one line ``ERROR: ...`` and exit code 2
@@ -16,7 +17,7 @@ import sys
 import time
 from collections.abc import Iterator
 
-__all__ = ['add_parser', 'cmd_sweep']
+__all__ = ['add_parser', 'cmd_sweep', 'cmd_sweep_table']
 
 
 def add_parser(sub) -> None:
@@ -35,6 +36,12 @@ def add_parser(sub) -> None:
     p.add_argument('--dry-run', action='store_true', help='check the spec, say what would run, run nothing')
     p.add_argument('--no-plots', action='store_true', help='no PNG plots')
     p.set_defaults(func=cmd_sweep)
+
+    t = sub.add_parser('sweep-table', help="a sweep's summary.csv as a table: per case and grid point, OFF and "
+                                           'controlled variances, efficiencies with the 95 %% CI')
+    t.add_argument('dir', help='a sweep results folder (sil sweep --out DIR) or its summary.csv')
+    t.add_argument('--markdown', action='store_true', help='a Markdown table (default: aligned plain text)')
+    t.set_defaults(func=cmd_sweep_table)
 
 
 def _duration(seconds: float) -> str:
@@ -168,3 +175,19 @@ def cmd_sweep(args: argparse.Namespace) -> int:
     print(f'results: {out / "runs.csv"}, {out / "summary.csv"}')
     return 1 if failed else 0
 
+
+
+def cmd_sweep_table(args: argparse.Namespace) -> int:
+    """Print a sweep's summary as a table (exit 2, one line, if the folder has no summary)."""
+    from auv_sil.sweep_table import TableError, format_table, read_summary, table_rows
+
+    try:
+        keys, records = table_rows(read_summary(args.dir))
+        if not records:
+            raise TableError(f'{args.dir}: the summary has no controlled condition (only mode off); '
+                             f'allowed: a sweep with a controlled mode')
+    except TableError as err:
+        print(f'ERROR: {err}', file=sys.stderr)
+        return 2
+    sys.stdout.write(format_table(keys, records, markdown=args.markdown))
+    return 0
