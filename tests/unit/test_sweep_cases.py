@@ -1,5 +1,5 @@
 """Sweep spec ``cases`` (named scenario overlays): parsing, plan size, OFF pairing within a
-case, the ``case`` columns.
+case, the ``case`` columns, the shipped realism sensitivity spec.
 
 Nothing here runs the engine or Dask: the runs' rows are made up (the end-to-end sweep of
 cases is in tests/integration/test_sweep.py).
@@ -15,9 +15,10 @@ import yaml
 from auv_sil.cli import main as sil_main
 from auv_sil.scenario import Scenario
 from auv_sil.sweep import SUMMARY_STATS, _record, run_columns, summarise, write_summary
-from auv_sil.sweep_spec import SpecError, parse_spec, plan, run_id
+from auv_sil.sweep_spec import SpecError, load_spec, parse_spec, plan, run_id
 from support.sweep_rows import synthetic_rows
 
+REPO = pathlib.Path(__file__).resolve().parents[2]
 SHORT = {'duration_s': 2.0, 'transient_s': 0.5, 'control_rate_hz': 200.0}
 CASES = [{'name': 'paper'}, {'name': 'servo', 'actuator': 'servo'},
          {'name': 'lift', 'steady_lift': True, 'H13': 1.5}]
@@ -175,6 +176,39 @@ def test_a_renamed_case_keeps_its_run_ids():
     a, b = plan(parse_spec(SPEC)), plan(parse_spec(renamed))
     assert [r.run_id for r in a.runs] == [r.run_id for r in b.runs]
     assert {r.case for r in b.runs} == {'ideal', 'servo', 'lift'}
+
+
+# ---------------------------------------------------------------------- the shipped spec
+def test_the_realism_sensitivity_spec_switches_one_element_per_case():
+    spec = load_spec(REPO / 'auv_sil/config/sweeps/realism_sensitivity.yaml')
+    p = plan(spec)
+    assert (spec.n_cases, spec.n_points, len(spec.seeds), len(p.runs), p.baselines_added) == (13, 6, 3, 234, 0)
+    ref = Scenario.from_mapping({'duration_s': 200.0, 'transient_s': 50.0, 'depth_m': 5.0, 'encounter_deg': 45.0,
+                                'mode': 'integrated', 'seed': 1})
+    first = {r.case: r.scenario for r in p.runs
+             if (r.scenario.mode.name, r.scenario.encounter_deg, r.scenario.seed) == ('INTEGRATED', 45.0, 1)}
+    changed = {case: {k for k, v in s.to_mapping().items() if v != ref.to_mapping()[k]} for case, s in first.items()}
+    sensors_on = {'sensors'}
+    assert changed == {
+        'paper': set(),
+        'ahrs_error': sensors_on | {'gyro_noise_density', 'gyro_bias_instability', 'encoder_bits'},
+        'gyro_noise': sensors_on | {'roll_pitch_accuracy', 'attitude_white_std', 'encoder_bits'},
+        'encoder': sensors_on | {'gyro_noise_density', 'gyro_bias_instability', 'roll_pitch_accuracy',
+                                 'attitude_white_std'},
+        'dvl': sensors_on | {'gyro_noise_density', 'gyro_bias_instability', 'roll_pitch_accuracy',
+                             'attitude_white_std', 'encoder_bits'},
+        'lag': {'actuator', 'fin_rate_max', 'fin_angle_max'},
+        'rate_limit': {'actuator', 'fin_angle_max', 'fin_accel_max'},
+        'angle_limit': {'actuator', 'fin_rate_max', 'fin_accel_max'},
+        'lift': {'steady_lift'},
+        'rate_100hz': {'control_rate_hz', 'model_terms'},
+        'no_feedforward': {'disturbance'},
+        'measured_terms': {'model_terms'},
+        'realistic': {'preset', 'sensors', 'actuator', 'steady_lift', 'control_rate_hz', 'disturbance',
+                      'model_terms'},
+    }
+    assert first['realistic'] == Scenario.from_mapping({'preset': 'realistic', 'duration_s': 200.0, 'transient_s': 50.0,
+                                                        'depth_m': 5.0, 'encounter_deg': 45.0, 'seed': 1})
 
 
 def test_summary_stats_are_not_taken_for_fields():
