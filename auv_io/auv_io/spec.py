@@ -23,6 +23,7 @@ Pure Python: no rclpy, no numpy (the cores import it).
 from __future__ import annotations
 
 import dataclasses
+import functools
 import enum
 import math
 import typing
@@ -208,10 +209,16 @@ def check_value(name: str, value: Any, spec: Spec, kind: type | None = float, *,
     return value  # other kinds (tuples, nested dataclasses) are checked by their owner
 
 
+@functools.lru_cache(maxsize=None)
+def _type_hints(cls: type) -> dict[str, Any]:
+    # typing.get_type_hints evaluates every annotation string of the class and its bases:
+    # about 1 ms per call, and a Scenario check makes dozens (a sweep plans thousands)
+    return typing.get_type_hints(cls)
+
+
 def field_kind(cls: type, name: str) -> Any:
     """The field's type as :func:`check_value` takes it (Optional[X] -> X)."""
-    hints = typing.get_type_hints(cls)
-    kind = hints[name]
+    kind = _type_hints(cls)[name]
     args = typing.get_args(kind)
     if args and type(None) in args:
         rest = [a for a in args if a is not type(None)]

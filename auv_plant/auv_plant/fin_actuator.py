@@ -296,6 +296,12 @@ class FinEncoderParams:
         2.0 * math.pi, unit='rad', low=0.0, high=2.0 * math.pi, low_open=True,
         doc='shaft angle covered by the encoder code range',
         source='ASSUMPTION: the code range covers one full turn of the shaft')
+    rate_source: str = param(
+        'difference', choices=('difference', 'servo'),
+        doc='the reported fin rate: difference (the backward difference of the reported angles, '
+            'what an encoder alone gives: quantised and half a period late) or servo (the servo '
+            'drive\'s own rate reading, taken as the true rate)',
+        source='ASSUMPTION: an encoder without a rate output (difference)')
     rate_hz: float = param(
         100.0, unit='Hz', low=1.0, high=1000.0,
         doc='rate at which the fin state is reported',
@@ -328,10 +334,14 @@ class FinEncoder:
         lsb = self.params.lsb
         return np.round(a / lsb) * lsb
 
-    def report(self, alpha: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    def report(self, alpha: ArrayLike, omega: ArrayLike | None = None
+               ) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
         """(quantised angles, rate) of one report; the rate is (q - q_prev) / period, zero
-        at the first report."""
+        at the first report, or with ``rate_source = servo`` the true rate ``omega``."""
         q = self.quantise(alpha)
+        if self.params.rate_source == 'servo' and omega is not None:
+            self._prev = q
+            return q, np.asarray(omega, dtype=float).copy()
         rate = np.zeros_like(q) if self._prev is None else (q - self._prev) / self.period
         self._prev = q
         return q, rate

@@ -155,7 +155,7 @@ class Sensing:
                 depth.append(smp)
         if imu is None or imu.stamp_ns != stamp:  # cannot happen after validate(tick)
             raise RuntimeError(f'no IMU sample of t = {stamp * 1e-9:g} s at tick {k}')
-        q, rate = self.encoder.report(x[12:16])
+        q, rate = self.encoder.report(x[12:16], x[16:20])
         return Sensed(stamp, imu.euler, imu.rates, q.tolist(), rate.tolist(), dvl, depth, imu)
 
 

@@ -57,6 +57,7 @@
     depth.latency: 0.0  # delay from measurement to publication (default: ASSUMPTION: 0) [s]
     encoder.bits: 12  # encoder resolution: counts per span are 2^bits (default: ASSUMPTION: 12 bit per turn (a common absolute magnetic encoder); no NPS AUV II figure) [bit]
     encoder.span: 6.283185307179586  # shaft angle covered by the encoder code range (default: ASSUMPTION: the code range covers one full turn of the shaft) [rad]
+    encoder.rate_source: difference  # the reported fin rate: difference (the backward difference of the reported angles, what an encoder alone gives: quantised and half a period late) or servo (the servo drive's own rate reading, taken as the true rate) (default: ASSUMPTION: an encoder without a rate output (difference)); one of: difference, servo
     seed: 1  # scenario seed: the sensor noise streams and the sea of the DVL and depth sensor (as the wave node's) (default: bench convention: seeds 1..N)
     sea.H13: 1.0  # significant wave height h1/3 (default: seed section 6: 1 m) [m]
     sea.T1: 0.0  # mean (centroid) period 2 pi m0/m1; none: 3.86 sqrt(H13) (default: ITTC one-parameter relation (reading 1)) [s]; 0 < sea.T1 <= 60 (s), or 0

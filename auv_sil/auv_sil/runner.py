@@ -144,7 +144,7 @@ def _sensing_parameters(sensing: SensingParams, waves: WaveParams) -> dict[str, 
         if fld == 'rate_hz' and name.split('.')[0] in ('imu', 'encoder'):
             continue  # the control rate
         value = getattr(parts[name.split('.')[0]], fld)
-        out[name] = value if isinstance(value, (bool, int)) else float(value)
+        out[name] = value if isinstance(value, (bool, int, str)) else float(value)
     for fld in ('H13', 'n_components', 'encounter_deg', 'heading_deg'):
         value = getattr(waves, fld)
         out[f'sea.{fld}'] = value if isinstance(value, int) else float(value)

@@ -119,6 +119,7 @@ class Scenario:
     dvl_latency: float = derived(DvlParams, 'latency')
     depth_noise_std: float = derived(DepthParams, 'noise_std')
     encoder_bits: int = derived(FinEncoderParams, 'bits')
+    encoder_rate: str = derived(FinEncoderParams, 'rate_source')
     initial_roll_deg: float = derived(InitialCondition, 'initial_roll_deg')
     initial_pitch_deg: float = derived(InitialCondition, 'initial_pitch_deg')
     # --- timing
@@ -277,7 +278,7 @@ def core_params(s: Scenario) -> CoreParams:
         dvl=DvlParams(rate_hz=s.dvl_rate_hz, noise_floor=s.dvl_noise_floor,
                       noise_fraction=s.dvl_noise_fraction, latency=s.dvl_latency),
         depth=DepthParams(noise_std=s.depth_noise_std),
-        encoder=FinEncoderParams(bits=s.encoder_bits, rate_hz=rate))
+        encoder=FinEncoderParams(bits=s.encoder_bits, rate_source=s.encoder_rate, rate_hz=rate))
     return CoreParams(waves=waves, plant=plant, controller=controller, sensing=sensing, observer=observer,
                       initial=InitialCondition(depth_m=s.depth_m, initial_roll_deg=s.initial_roll_deg,
                                                initial_pitch_deg=s.initial_pitch_deg))

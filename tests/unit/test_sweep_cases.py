@@ -182,7 +182,7 @@ def test_a_renamed_case_keeps_its_run_ids():
 def test_the_realism_sensitivity_spec_switches_one_element_per_case():
     spec = load_spec(REPO / 'auv_sil/config/sweeps/realism_sensitivity.yaml')
     p = plan(spec)
-    assert (spec.n_cases, spec.n_points, len(spec.seeds), len(p.runs), p.baselines_added) == (13, 6, 3, 234, 0)
+    assert (spec.n_cases, spec.n_points, len(spec.seeds), len(p.runs), p.baselines_added) == (16, 6, 2, 192, 0)
     ref = Scenario.from_mapping({'duration_s': 200.0, 'transient_s': 50.0, 'depth_m': 5.0, 'encounter_deg': 45.0,
                                 'mode': 'integrated', 'seed': 1})
     first = {r.case: r.scenario for r in p.runs
@@ -191,16 +191,21 @@ def test_the_realism_sensitivity_spec_switches_one_element_per_case():
     sensors_on = {'sensors'}
     assert changed == {
         'paper': set(),
-        'ahrs_error': sensors_on | {'gyro_noise_density', 'gyro_bias_instability', 'encoder_bits'},
-        'gyro_noise': sensors_on | {'roll_pitch_accuracy', 'attitude_white_std', 'encoder_bits'},
+        'ahrs_error': sensors_on | {'gyro_noise_density', 'gyro_bias_instability', 'encoder_bits', 'encoder_rate'},
+        'gyro_noise': sensors_on | {'roll_pitch_accuracy', 'attitude_white_std', 'encoder_bits', 'encoder_rate'},
         'encoder': sensors_on | {'gyro_noise_density', 'gyro_bias_instability', 'roll_pitch_accuracy',
                                  'attitude_white_std'},
+        'encoder_angle_only': sensors_on | {'gyro_noise_density', 'gyro_bias_instability', 'roll_pitch_accuracy',
+                                            'attitude_white_std', 'encoder_rate'},
+        'encoder_rate_only': sensors_on | {'gyro_noise_density', 'gyro_bias_instability', 'roll_pitch_accuracy',
+                                           'attitude_white_std', 'encoder_bits'},
         'dvl': sensors_on | {'gyro_noise_density', 'gyro_bias_instability', 'roll_pitch_accuracy',
-                             'attitude_white_std', 'encoder_bits'},
+                             'attitude_white_std', 'encoder_bits', 'encoder_rate'},
         'lag': {'actuator', 'fin_rate_max', 'fin_angle_max'},
         'rate_limit': {'actuator', 'fin_angle_max', 'fin_accel_max'},
         'angle_limit': {'actuator', 'fin_rate_max', 'fin_accel_max'},
         'lift': {'steady_lift'},
+        'paper_terms': {'model_terms'},
         'rate_100hz': {'control_rate_hz', 'model_terms'},
         'no_feedforward': {'disturbance'},
         'measured_terms': {'model_terms'},

@@ -4,10 +4,11 @@
 # all of it (the realistic preset).
 #   tools/ros2run auv_sil sil sweep auv_sil/config/sweeps/realism_sensitivity.yaml --out results/realism
 #   tools/ros2run auv_sil sil sweep-table results/realism --markdown
-# 13 cases x 3 encounter angles x OFF/integrated x 3 seeds = 234 runs of 200 s (statistics from
-# 50 s), depth 5 m: about 40 min on 2 worker processes (docs/sensitivity.md).
+# 16 cases x 3 encounter angles x OFF/integrated x 2 seeds = 192 runs of 200 s (statistics from
+# 50 s), depth 5 m (docs/sensitivity.md gives the measured wall time).
 # With `sensors: realistic` every sensor model is on with its default noise, so a case that
-# wants one sensor element sets the others to zero (encoder_bits 32: no quantisation to speak of).
+# wants one sensor element sets the others to zero (encoder_bits 32: no quantisation to speak of;
+# encoder_rate servo: the fin rate is the servo's own reading, not differenced from the angles).
 # Units are the cores': rad, rad/s, s.
 description: realism sensitivity, one element at a time on the paper preset
 base:
@@ -21,24 +22,32 @@ cases:
   # the idealised paper preset: true state, ideal fins, 1 kHz, feedforward, full terms
   - {name: paper}
   # --- one sensor element (the controller reads the sensors instead of the true state)
+  # (the other sensors' noise off; the fin state exact: 32-bit angles, the servo's own rate)
   - {name: ahrs_error, sensors: realistic, gyro_noise_density: 0.0, gyro_bias_instability: 0.0,
-     encoder_bits: 32}
+     encoder_bits: 32, encoder_rate: servo}
   - {name: gyro_noise, sensors: realistic, roll_pitch_accuracy: 0.0, attitude_white_std: 0.0,
-     encoder_bits: 32}
+     encoder_bits: 32, encoder_rate: servo}
+  # the fin encoder: 12-bit angles and the rate differenced from them (the realistic one)
   - {name: encoder, sensors: realistic, gyro_noise_density: 0.0, gyro_bias_instability: 0.0,
      roll_pitch_accuracy: 0.0, attitude_white_std: 0.0}
+  # ... and its two parts: the quantised angle alone, the differenced rate alone
+  - {name: encoder_angle_only, sensors: realistic, gyro_noise_density: 0.0, gyro_bias_instability: 0.0,
+     roll_pitch_accuracy: 0.0, attitude_white_std: 0.0, encoder_rate: servo}
+  - {name: encoder_rate_only, sensors: realistic, gyro_noise_density: 0.0, gyro_bias_instability: 0.0,
+     roll_pitch_accuracy: 0.0, attitude_white_std: 0.0, encoder_bits: 32}
   # the DVL and depth sensor alone (the paper's law reads neither: no change expected)
   - {name: dvl, sensors: realistic, gyro_noise_density: 0.0, gyro_bias_instability: 0.0,
-     roll_pitch_accuracy: 0.0, attitude_white_std: 0.0, encoder_bits: 32}
+     roll_pitch_accuracy: 0.0, attitude_white_std: 0.0, encoder_bits: 32, encoder_rate: servo}
   # --- one actuator / fin element
   - {name: lag, actuator: servo, fin_rate_max: 100.0, fin_angle_max: 1.5707963267948966}
   - {name: rate_limit, actuator: limited, fin_angle_max: 1.5707963267948966, fin_accel_max: 10000.0}
   - {name: angle_limit, actuator: limited, fin_rate_max: 100.0, fin_accel_max: 10000.0}
   - {name: lift, steady_lift: true}
   # --- the oracle inputs removed one by one
+  - {name: paper_terms, model_terms: paper}
   - {name: rate_100hz, control_rate_hz: 100.0, model_terms: paper}   # full terms need >= 200 Hz
   - {name: no_feedforward, disturbance: none}
   - {name: measured_terms, model_terms: measured}
   # --- everything: 100 Hz, no feedforward, measured terms, servo fins, lift, all sensors
   - {name: realistic, preset: realistic}
-seeds: 3
+seeds: 2
