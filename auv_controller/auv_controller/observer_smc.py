@@ -68,14 +68,19 @@ __all__ = ['ObserverSmcController', 'ObserverSmcParams', 'EsoAxis']
 class ObserverSmcParams:
     """Gains of the wave-free law (choices of this bench; docs/observer_smc.md)."""
 
-    observer_bandwidth: float = param(12.0, unit='rad/s', low=0.0, high=50.0, low_open=True,
-                                      doc='extended-state observer bandwidth w_o of the roll axis (double pole)',
-                                      source='design: tuned on the realistic preset, 90 deg, 60 s, seed 1 '
-                                             '(docs/observer_smc.md): 2 -> 48 %, 8 -> 90 %, 12 -> 92 %, 16 -> 91 % roll')
-    observer_bandwidth_pitch: float = param(12.0, unit='rad/s', low=0.0, high=50.0, low_open=True,
+    observer_bandwidth: float = param(6.0, unit='rad/s', low=0.0, high=50.0, low_open=True,
+                                      doc='extended-state observer bandwidth w_o of the roll axis (multiple pole)',
+                                      source='design: tuned on the realistic preset, 60 s, seed 1 '
+                                             '(docs/observer_smc.md); order 2: 4 -> 67 / 95 %, 6 -> 83 / 97 %, '
+                                             '10 -> 94 % (90 deg) roll at 135 / 45 deg')
+    observer_order: int = param(2, low=1, high=2, doc='extended-state observer order: 1 (disturbance) or 2 '
+                                '(disturbance and its rate: no lag in the wave band, more noise)',
+                                source='design: order 2 at 6 rad/s gives 94 / 73 % roll / pitch at 90 deg '
+                                       'against order 1 at 12 rad/s 92 / 70 % (realistic preset, 60 s, seed 1)')
+    observer_bandwidth_pitch: float = param(6.0, unit='rad/s', low=0.0, high=50.0, low_open=True,
                                             doc='extended-state observer bandwidth of the pitch axis',
-                                            source='design: tuned as the roll axis (3 -> 54 %, 6 -> 68 %, 12 -> '
-                                                   '70 % pitch at 90 deg)')
+                                            source='design: tuned as the roll axis (order 2: 4 -> 39 %, 6 -> 45 % '
+                                                   'pitch at 135 deg; 6 -> 73 %, 10 -> 66 % at 90 deg)')
     attitude_crossover: float = param(0.01, unit='rad/s', low=0.0, high=10.0, low_open=True,
                                       doc='crossover of the complementary filter: the AHRS attitude below it, '
                                           'the integrated gyro rates above',
@@ -117,20 +122,32 @@ class ObserverSmcParams:
 
 
 class EsoAxis:
-    """One axis of the extended-state observer (rate and lumped disturbance)."""
+    """One axis of the extended-state observer: the rate and the lumped disturbance (order
+    1), or also the disturbance's rate (order 2, a generalised PI observer).
 
-    def __init__(self, inertia: float, damping: float, bandwidth: float, T: float) -> None:
+    Order 1: l1 = 2 w_o, l2 = w_o^2, D_hat/D = w_o^2/(s + w_o)^2.
+    Order 2: l1 = 3 w_o, l2 = 3 w_o^2, l3 = w_o^3, D_hat/D = (3 w_o^2 s + w_o^3)/(s + w_o)^3:
+    nearly no lag in the wave band (0.2 deg at 1 rad/s for w_o = 12 rad/s against 9.5 deg
+    of order 1), for more noise.
+    """
+
+    def __init__(self, inertia: float, damping: float, bandwidth: float, T: float, order: int = 1) -> None:
         self.inertia = inertia
         self.damping = damping  # U0 b22 (roll) or U0 d22 (pitch), N m s
-        self.l1 = 2.0 * bandwidth
-        self.l2 = bandwidth * bandwidth
+        self.order = order
+        if order == 1:
+            self.l1, self.l2, self.l3 = 2.0 * bandwidth, bandwidth * bandwidth, 0.0
+        else:
+            self.l1, self.l2, self.l3 = 3.0 * bandwidth, 3.0 * bandwidth ** 2, bandwidth ** 3
         self.T = T
         self.rate = 0.0
         self.d = 0.0
+        self.d_rate = 0.0
 
     def reset(self, rate: float) -> None:
         self.rate = rate
         self.d = 0.0
+        self.d_rate = 0.0
 
     def update(self, rate_m: float, restoring: float, fin_moment: float) -> float:
         """One step with the measured rate, the restoring moment -zG W ... and the fins'
@@ -138,7 +155,9 @@ class EsoAxis:
         e = rate_m - self.rate
         acc = (self.damping * self.rate + restoring + fin_moment + self.d) / self.inertia
         self.rate += self.T * (acc + self.l1 * e)
-        self.d += self.T * self.inertia * self.l2 * e
+        self.d += self.T * (self.d_rate + self.inertia * self.l2 * e)
+        if self.order == 2:
+            self.d_rate += self.T * self.inertia * self.l3 * e
         return self.d
 
 
@@ -207,8 +226,8 @@ class ObserverSmcController:
         self.I_p = lw.model_inertia_scale * c[1][1]
         self.zgw = lw.model_restoring_scale * vehicle.zG * vehicle.W
         damp = lw.model_damping_scale * u0
-        self.eso_r = EsoAxis(self.I_r, damp * b[1][1], lw.observer_bandwidth, T)
-        self.eso_p = EsoAxis(self.I_p, damp * d[1][1], lw.observer_bandwidth_pitch, T)
+        self.eso_r = EsoAxis(self.I_r, damp * b[1][1], lw.observer_bandwidth, T, lw.observer_order)
+        self.eso_p = EsoAxis(self.I_p, damp * d[1][1], lw.observer_bandwidth_pitch, T, lw.observer_order)
         self.hp = [_HighPass(lw.attitude_highpass, T) for _ in range(4)]  # phi, theta, D_K, D_M
         self.cf = [_Complementary(lw.attitude_crossover, T) for _ in range(2)]  # phi, theta
         rows_c, rows_d = self.lift.moment_rows(u0)

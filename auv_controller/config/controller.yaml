@@ -33,8 +33,9 @@
     gains.cos_floor: 0.02  # floor on |cos(alpha)| in w_dot = (F/cos(alpha) - a1 w|w|)/a2 (default: docs/model.md 8.4)
     gains.adapt_eps: true  # tune eps1, eps2 by the adaptive neuron [30-33]
     speed: 1.832  # surge speed U0 the inversion [40], [47] assumes (default: nps-auv-ii.md: 6 ft/s) [m/s]
-    observer.observer_bandwidth: 12.0  # extended-state observer bandwidth w_o of the roll axis (double pole) (default: design: tuned on the realistic preset, 90 deg, 60 s, seed 1 (docs/observer_smc.md): 2 -> 48 %, 8 -> 90 %, 12 -> 92 %, 16 -> 91 % roll) [rad/s]
-    observer.observer_bandwidth_pitch: 12.0  # extended-state observer bandwidth of the pitch axis (default: design: tuned as the roll axis (3 -> 54 %, 6 -> 68 %, 12 -> 70 % pitch at 90 deg)) [rad/s]
+    observer.observer_bandwidth: 6.0  # extended-state observer bandwidth w_o of the roll axis (multiple pole) (default: design: tuned on the realistic preset, 60 s, seed 1 (docs/observer_smc.md); order 2: 4 -> 67 / 95 %, 6 -> 83 / 97 %, 10 -> 94 % (90 deg) roll at 135 / 45 deg) [rad/s]
+    observer.observer_order: 2  # extended-state observer order: 1 (disturbance) or 2 (disturbance and its rate: no lag in the wave band, more noise) (default: design: order 2 at 6 rad/s gives 94 / 73 % roll / pitch at 90 deg against order 1 at 12 rad/s 92 / 70 % (realistic preset, 60 s, seed 1))
+    observer.observer_bandwidth_pitch: 6.0  # extended-state observer bandwidth of the pitch axis (default: design: tuned as the roll axis (order 2: 4 -> 39 %, 6 -> 45 % pitch at 135 deg; 6 -> 73 %, 10 -> 66 % at 90 deg)) [rad/s]
     observer.attitude_crossover: 0.01  # crossover of the complementary filter: the AHRS attitude below it, the integrated gyro rates above (default: design: the AHRS error (0.3 deg, 10 s) is as large as the wave roll in the wave band, the gyro (0.01 deg/s/sqrt(Hz)) is not; 0.2 -> -37 %, 0.05 -> 68 %, 0.01 -> 75 % roll at 90 deg) [rad/s]
     observer.attitude_highpass: 0.1  # corner of the high-pass on the measured attitude and the disturbance estimate (0: none) (default: design: above the AHRS error band (10 s correlation), below the wave band) [rad/s]
     observer.lambda_roll: 1.0  # sliding-surface slope, roll (default: design) [1/s]

@@ -180,7 +180,7 @@ def node_parameters(s: Scenario, *, bag_dir: pathlib.Path, options: GraphOptions
         'controller': {**common, 'mode': c.mode.name.lower(), 'disturbance': c.disturbance.name.lower(),
                        'trigger': 'sample', 'speed': float(s.speed), 'model_terms': c.model_terms.name.lower(),
                        'law': c.law.name.lower(),
-                       **{f'observer.{f.name}': float(getattr(p.observer, f.name))
+                       **{f'observer.{f.name}': getattr(p.observer, f.name)
                           for f in dataclasses.fields(p.observer)},
                        'actuator.angle_max_deg': math.degrees(pl.actuator.angle_max),
                        'actuator.rate_max_deg_s': math.degrees(pl.actuator.rate_max),

@@ -86,6 +86,7 @@ class Scenario:
     law: ControlLaw = derived(ControllerParams, 'law')
     observer_bandwidth: float = derived(ObserverSmcParams, 'observer_bandwidth')
     observer_bandwidth_pitch: float = derived(ObserverSmcParams, 'observer_bandwidth_pitch')
+    observer_order: int = derived(ObserverSmcParams, 'observer_order')
     attitude_crossover: float = derived(ObserverSmcParams, 'attitude_crossover')
     attitude_highpass: float = derived(ObserverSmcParams, 'attitude_highpass')
     servo_lead: float = derived(ObserverSmcParams, 'servo_lead')
@@ -266,6 +267,7 @@ def core_params(s: Scenario) -> CoreParams:
     observer = ObserverSmcParams(observer_bandwidth=s.observer_bandwidth, attitude_highpass=s.attitude_highpass,
                                  attitude_crossover=s.attitude_crossover,
                                  observer_bandwidth_pitch=s.observer_bandwidth_pitch,
+                                 observer_order=s.observer_order,
                                  servo_lead=s.servo_lead, model_inertia_scale=s.model_inertia_scale,
                                  model_restoring_scale=s.model_restoring_scale,
                                  model_damping_scale=s.model_damping_scale)
