@@ -207,10 +207,10 @@ class Plant:
         compiled: bool = COMPILED,
     ) -> None:
         self._params = (params if params is not None else PlantParams()).validate()
-        # The servo mode steps through Python (its exact piecewise servo motion is
-        # auv_plant.fin_actuator.FinServo); the other modes use the compiled kernel.
+        # The servo mode's reference path steps auv_plant.fin_actuator.FinServo (its exact
+        # piecewise servo motion); the compiled kernel carries the servo state in its arrays.
         self._servo_mode = self._params.actuator.mode is ActuatorMode.SERVO
-        self._compiled = bool(compiled) and not self._servo_mode
+        self._compiled = bool(compiled)
         self._precompute()
         self._tc_cache: tuple[float, int] = (-1.0, 0)
         self.reset(eta0=eta0, nu0=nu0, alpha0=alpha0, omega0=omega0)
@@ -267,7 +267,8 @@ class Plant:
         self._alpha_safe = ap.angle_max - reach * pp.h - reach * reach / (2.0 * ap.accel_max)
         self._kc = plant_jit.pack_constants(
             self._k, self._ai, self._ci, self._fin, pp.h, ap.angle_max, ap.rate_max,
-            ap.accel_max, self._alpha_safe, self._lift_on, self._mirror, self._limited)
+            ap.accel_max, self._alpha_safe, self._lift_on, self._mirror, self._limited,
+            servo=self._servo_mode, time_constant=ap.time_constant)
 
     def reset(
         self,
@@ -291,7 +292,9 @@ class Plant:
             if any(om):
                 raise PlantInputError(f'omega0 = {om!r}: allowed zero in the servo actuator mode '
                                       '(a first-order servo at rest on its reference)')
-            self._servo = FinServo(FinServoParams.of(self._params.actuator), alpha0=al)
+            servo = FinServo(FinServoParams.of(self._params.actuator), alpha0=al)  # validates
+            # the reference path steps it; the compiled path holds its state in self._s
+            self._servo = None if self._compiled else servo
         nu[0] = self._params.vehicle.U0
         self._x = eta + nu[1:]  # n e d phi theta psi v w p q r
         self._al = al
@@ -299,8 +302,12 @@ class Plant:
         self._t = float(t0)
         self._acc = [0.0] * 6
         self._fin_mean = [0.0] * 6
-        # compiled path: the state in arrays (plant_jit); the lists above are then unused
-        self._s = np.array(self._x + al + om, dtype=np.float64)
+        # compiled path: the state in arrays (plant_jit); the lists above are then unused.
+        # Servo mode: reference = alpha0, reference rate 0, no ramp (FinServo's start).
+        self._s = np.zeros(plant_jit.S_LEN)
+        self._s[0:19] = self._x + al + om
+        if self._servo_mode:
+            self._s[19:23] = al
         self._aux = np.zeros(13)
         self._aux[0] = self._t
 
@@ -318,7 +325,9 @@ class Plant:
     @property
     def kernel_args(self) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
         """(s, aux, kc): the state, output and constant arrays of ``plant_jit.step`` (live:
-        a compiled caller such as the engine's fused loop steps this plant through them)."""
+        a compiled caller such as the engine's fused loop steps this plant through them).
+        s is (``plant_jit.S_LEN``,): the 19 of [eta w/o surge, nu w/o u, alpha, omega] and,
+        in the servo mode, the servo's reference, reference rate and ramp time left."""
         return self._s, self._aux, self._kc
 
     @property

@@ -5,15 +5,21 @@ A line-for-line port of the plain-Python-float hot path of ``auv_plant.model.Pla
 arrays, with the same floating-point operations in the same order and the same libm
 ``sin``/``cos``/``sqrt``: it is bit-identical to that reference
 (``tests/unit/test_compiled_cores.py`` checks it on random and physical inputs, IDEAL and
-LIMITED, one and several sub-steps). ``actuator.limited_substep`` is compiled as it stands.
+LIMITED and SERVO, one and several sub-steps). ``actuator.limited_substep`` and the servo's
+exact motion ``fin_actuator.servo_advance`` / ``servo_ramp_advance`` are compiled as they
+stand (the same source, so the same operations in the same order); ``_servo_substep`` is
+``FinServo.command_rate`` / ``FinServo.advance`` and the servo branch of ``Plant.step``
+written out on the arrays.
 
 Arrays (built by ``Plant`` from its parameters):
 
-- ``s`` (19,) state: n e d phi theta psi v w p q r (11), alpha (4), omega (4);
+- ``s`` (S_LEN,) state: n e d phi theta psi v w p q r (11), alpha (4), omega (4), then the
+  servo's reference (4), reference rate (4) and ramp time left (1) (SERVO mode; zero and
+  unused otherwise; in SERVO mode alpha and omega are the servo's own angle and rate);
 - ``aux`` (13,): t, mean acceleration (6), mean fin wrench (6) of the last step;
 - ``kc`` (K_LEN,) constants: the 28 of ``Plant._k``, the inverse mass matrices a^-1 (9) and
   c^-1 (4), per fin s a1, s a2, s lift, y, -x (20), then h, angle_max, rate_max,
-  accel_max, alpha_safe, lift_on, mirror, limited.
+  accel_max, alpha_safe, lift_on, mirror, limited, servo, time_constant.
 """
 from __future__ import annotations
 
@@ -22,9 +28,13 @@ import math
 import numpy as np
 
 from .actuator import limited_substep as _limited_substep_py
+from .fin_actuator import _V_MAX
+from .fin_actuator import servo_advance as _servo_advance_py
+from .fin_actuator import servo_ramp_advance as _servo_ramp_advance_py
 from auv_io.jit import njit
 
-__all__ = ['K_LEN', 'pack_constants', 'step', 'limited_substep']
+__all__ = ['K_LEN', 'S_LEN', 'pack_constants', 'step', 'limited_substep', 'servo_advance',
+           'servo_ramp_advance']
 
 _K0 = 0  # the 28 hot-path constants
 _AI = 28  # a^-1, row major (9)
@@ -38,13 +48,25 @@ _SAFE = 65
 _LIFT = 66
 _MIRROR = 67
 _LIMITED = 68
-K_LEN = 69
+_SERVO = 69
+_TAU = 70
+K_LEN = 71
+
+# the state array: body (11), alpha (4), omega (4), servo reference, its rate, ramp time left
+_REF = 19
+_RRATE = 23
+_RLEFT = 27
+S_LEN = 28
 
 limited_substep = njit(_limited_substep_py)
+servo_advance = njit(_servo_advance_py)
+servo_ramp_advance = njit(_servo_ramp_advance_py)
 
 
-def pack_constants(k, ai, ci, fin, h, amax, wmax, accmax, alpha_safe, lift_on, mirror, limited):
-    """The ``kc`` array from ``Plant``'s precomputed constants."""
+def pack_constants(k, ai, ci, fin, h, amax, wmax, accmax, alpha_safe, lift_on, mirror, limited,
+                   servo=False, time_constant=0.0):
+    """The ``kc`` array from ``Plant``'s precomputed constants (``servo``: the SERVO mode,
+    with the servo lag ``time_constant``)."""
     kc = np.zeros(K_LEN)
     kc[_K0:_K0 + 28] = k
     kc[_AI:_AI + 9] = np.asarray(ai, dtype=np.float64).reshape(-1)
@@ -54,6 +76,8 @@ def pack_constants(k, ai, ci, fin, h, amax, wmax, accmax, alpha_safe, lift_on, m
     kc[_LIFT] = 1.0 if lift_on else 0.0
     kc[_MIRROR] = 1.0 if mirror else 0.0
     kc[_LIMITED] = 1.0 if limited else 0.0
+    kc[_SERVO] = 1.0 if servo else 0.0
+    kc[_TAU] = time_constant
     return kc
 
 
@@ -380,6 +404,79 @@ def _limited_near_stop(s, kc, h, t_rem, r0, r1, r2, r3, cv, cp, cr, cw, cq):
 
 
 @njit
+def _servo_fin(alpha, w, ref, v, d1, d2, T, wmax, amax):
+    """``FinServo.advance`` for one fin over h = d1 + d2: the reference ramping at v for d1
+    (the rest of the period's ramp), then held for d2; a piece of zero length is skipped.
+    Returns (alpha, omega, ref) at the end."""
+    if d1 > 0.0:
+        if v == 0.0:
+            a, w = servo_advance(alpha, ref, d1, T, wmax)
+        else:
+            a, w, ref = servo_ramp_advance(alpha, ref, v, d1, T, wmax, amax)
+        alpha = amax if a > amax else (-amax if a < -amax else a)
+    if d2 > 0.0:
+        a, w = servo_advance(alpha, ref, d2, T, wmax)
+        alpha = amax if a > amax else (-amax if a < -amax else a)
+    return alpha, w, ref
+
+
+@njit
+def _servo_command_rate(s, c0, c1, c2, c3, tc):
+    """``FinServo.command_rate`` (finite commands): the reference rates clipped to +-_V_MAX,
+    ramping for the period tc."""
+    vm = _V_MAX
+    s[_RRATE] = vm if c0 > vm else (-vm if c0 < -vm else c0)
+    s[_RRATE + 1] = vm if c1 > vm else (-vm if c1 < -vm else c1)
+    s[_RRATE + 2] = vm if c2 > vm else (-vm if c2 < -vm else c2)
+    s[_RRATE + 3] = vm if c3 > vm else (-vm if c3 < -vm else c3)
+    s[_RLEFT] = tc
+
+
+@njit
+def _servo_substep(s, kc, h, cv, cp, cr, cw, cq):
+    """The servo branch of ``Plant.step``, one sub-step: the servo's exact motion over h
+    (``FinServo.advance``) gives each fin's constant acceleration for the RK4; the fin state
+    is then the servo's."""
+    T = kc[_TAU]
+    wmax = kc[_WMAX]
+    amax = kc[_AMAX]
+    rl = s[_RLEFT]
+    d1 = rl if rl < h else h  # min(h, ramp_left)
+    d2 = h - d1
+    na0, nw0, ref = _servo_fin(s[11], s[15], s[_REF], s[_RRATE], d1, d2, T, wmax, amax)
+    s[_REF] = ref
+    na1, nw1, ref = _servo_fin(s[12], s[16], s[_REF + 1], s[_RRATE + 1], d1, d2, T, wmax, amax)
+    s[_REF + 1] = ref
+    na2, nw2, ref = _servo_fin(s[13], s[17], s[_REF + 2], s[_RRATE + 2], d1, d2, T, wmax, amax)
+    s[_REF + 2] = ref
+    na3, nw3, ref = _servo_fin(s[14], s[18], s[_REF + 3], s[_RRATE + 3], d1, d2, T, wmax, amax)
+    s[_REF + 3] = ref
+    rl = rl - h
+    rl = rl if rl > 0.0 else 0.0  # max(0.0, ramp_left - h)
+    if rl <= 1e-9 * h:  # as FinServo.advance: the rounding residue of Tc - n h
+        rl = 0.0
+        s[_RRATE] = 0.0
+        s[_RRATE + 1] = 0.0
+        s[_RRATE + 2] = 0.0
+        s[_RRATE + 3] = 0.0
+    s[_RLEFT] = rl
+    u_0 = (nw0 - s[15]) / h
+    u_1 = (nw1 - s[16]) / h
+    u_2 = (nw2 - s[17]) / h
+    u_3 = (nw3 - s[18]) / h
+    out = _rk4(s, kc, h, u_0, u_1, u_2, u_3, cv, cp, cr, cw, cq)
+    s[11] = na0
+    s[12] = na1
+    s[13] = na2
+    s[14] = na3
+    s[15] = nw0
+    s[16] = nw1
+    s[17] = nw2
+    s[18] = nw3
+    return out
+
+
+@njit
 def _clip(c, lim):
     return lim if c > lim else (-lim if c < -lim else c)
 
@@ -418,11 +515,14 @@ def step(s, aux, kc, c0, c1, c2, c3, yw, zw, kw, mw, nw, tc, n_sub):
     fk_acc = 0.0
     fm_acc = 0.0
     limited = kc[_LIMITED] != 0.0
+    servo = kc[_SERVO] != 0.0
     u_0 = u_1 = u_2 = u_3 = 0.0
     r0 = r1 = r2 = r3 = 0.0
     acc = kc[_ACCMAX]
     safe = kc[_SAFE]
-    if limited:
+    if servo:
+        _servo_command_rate(s, c0, c1, c2, c3, tc)
+    elif limited:
         wmax = kc[_WMAX]
         r0 = _clip(c0, wmax)
         r1 = _clip(c1, wmax)
@@ -434,7 +534,9 @@ def step(s, aux, kc, c0, c1, c2, c3, yw, zw, kw, mw, nw, tc, n_sub):
         u_2 = (c2 - s[17]) / tc
         u_3 = (c3 - s[18]) / tc
     for j in range(n_sub):
-        if limited:
+        if servo:
+            fz, fk, fm = _servo_substep(s, kc, h, cv, cp, cr, cw, cq)
+        elif limited:
             t_rem = tc - j * h
             b0 = s[11]
             b1 = s[12]
