@@ -4,7 +4,11 @@ Claims checked here:
 
 - plant (``plant_jit``) and controller (``controller_jit``): bit-identical to the
   plain-Python-float reference paths of ``Plant`` / ``IntegratedController``
-  (``compiled=False``), on random and physical inputs, every mode;
+  (``compiled=False``), on random and physical inputs, every mode; in the SERVO actuator
+  mode the compiled servo motion (``plant_jit.servo_advance`` / ``servo_ramp_advance``)
+  equals ``fin_actuator``'s bit for bit (numba's ``math.exp`` / ``math.log`` are the libm
+  functions CPython calls: checked here too), and the plant with it equals the reference
+  plant stepping ``FinServo`` bit for bit;
 - the IMU round trip compiled (``engine_jit.roll_pitch``): bit-identical to
   ``frames.roll_pitch_via_rep103``;
 - wave wrench (``loads_jit``): equal to the numpy reference to 1e-12 of the largest
@@ -28,9 +32,12 @@ import pytest
 
 from auv_controller.controller import IntegratedController
 from auv_controller.params import ControllerInputError, ControlMode, ModelTerms
+from auv_plant import fin_actuator, plant_jit
 from auv_plant.actuator import ActuatorMode, ActuatorParams
 from auv_io.frames import roll_pitch_via_rep103
+from auv_plant.fins import FinParams
 from auv_plant.model import Plant
+from auv_plant.params import PlantInputError
 from auv_sil import engine
 from auv_sil.scenario import DepthReference, Scenario, core_params
 from auv_waves import loads_jit
@@ -76,6 +83,135 @@ def test_plant_step_is_bit_identical_to_the_plain_float_reference(mode):
     with pytest.raises(Exception, match='tau_wave'):
         pc.step([0.0] * 4, [0.0, math.inf, 0.0, 0.0, 0.0, 0.0], 1e-3)
     assert pc.state_list() == pr.state_list()
+
+
+def test_numba_exp_and_log_are_the_libm_functions_cpython_calls():
+    """The servo motion's only transcendental functions: the compiled ones equal
+    CPython's ``math.exp`` / ``math.log`` bit for bit."""
+    import numba
+
+    @numba.njit
+    def exp_log(x, y, ex, lg):
+        for i in range(x.size):
+            ex[i] = math.exp(x[i])
+        for i in range(y.size):
+            lg[i] = math.log(y[i])
+
+    rng = np.random.default_rng(RNG_SEED + 5)
+    x = np.concatenate([-rng.uniform(0.0, 1.0, 20000), -rng.exponential(1.0, 20000),
+                        rng.uniform(-745.0, 709.0, 5000), -np.logspace(-15, 2, 2000), [0.0, -0.0]])
+    y = np.concatenate([rng.uniform(0.0, 1.0, 20000), np.logspace(-300, 300, 2000)])
+    ex, lg = np.empty_like(x), np.empty_like(y)
+    exp_log(x, y, ex, lg)
+    assert ex.tolist() == [math.exp(v) for v in x.tolist()]
+    assert lg.tolist() == [math.log(v) for v in y.tolist()]
+
+
+def test_servo_kernels_are_bit_identical_to_fin_actuator():
+    rng = np.random.default_rng(RNG_SEED + 6)
+    amax = math.radians(20.0)
+    n_slew = n_ramp_stop = 0
+    for k in range(20000):
+        T = float(rng.choice([0.1, 0.02, 0.5, float(rng.uniform(0.005, 1.0))]))
+        wmax = float(rng.choice([math.radians(60.0), 100.0, float(rng.uniform(0.05, 5.0))]))
+        alpha = float(rng.uniform(-amax, amax))
+        ref = float(rng.choice([alpha, amax, -amax, float(rng.uniform(-amax, amax))]))
+        h = float(rng.choice([1e-3, 1e-2, 1e-9, float(rng.uniform(0.0, 0.05))]))
+        if h <= 0.0:
+            continue
+        v = float(rng.choice([0.0, 1e4, -1e4, float(rng.normal() * 5.0), float(rng.normal() * 0.01),
+                              wmax, -wmax]))
+        if k % 11 == 0:  # the fin exactly on the band edge
+            ref = max(-amax, min(amax, alpha + math.copysign(T * wmax, v or 1.0)))
+        got = plant_jit.servo_advance(alpha, ref, h, T, wmax)
+        assert got == fin_actuator.servo_advance(alpha, ref, h, T, wmax), (alpha, ref, h, T, wmax)
+        got = plant_jit.servo_ramp_advance(alpha, ref, v, h, T, wmax, amax)
+        want = fin_actuator.servo_ramp_advance(alpha, ref, v, h, T, wmax, amax)
+        assert got == want, (alpha, ref, v, h, T, wmax, amax)
+        n_slew += abs(want[1]) == wmax
+        n_ramp_stop += abs(want[2]) == amax and v != 0.0
+    assert n_slew > 1000 and n_ramp_stop > 1000  # the slew and stop pieces were exercised
+
+
+SERVO_CASES = [
+    {},  # the realistic vehicle's servo: T = 0.1 s, 60 deg/s
+    {'steady_lift': True},  # as in the realistic preset
+    {'time_constant': 0.02, 'rate_max': 100.0},  # mostly the linear lag
+    {'time_constant': 0.5, 'rate_max': 0.2, 'steady_lift': True},  # mostly slewing
+]
+
+
+@pytest.mark.parametrize('case', SERVO_CASES, ids=lambda c: ','.join(f'{k}={v}' for k, v in c.items()) or 'default')
+def test_servo_plant_step_is_bit_identical_to_the_finservo_reference(case):
+    """Random rate commands with NaN, +-inf, +-1e300 and > 1e4 rad/s entries, phases that
+    drive the fins onto both stops, mirrored pairs, 100 Hz (10 sub-steps) and other periods:
+    the compiled SERVO plant equals the reference (FinServo) plant bit for bit, and the fin
+    state stays inside the stops and the rate limit."""
+    case = dict(case)
+    lift = case.pop('steady_lift', False)
+    base = core_params(BASE).plant
+    pp = dataclasses.replace(base, fins=dataclasses.replace(base.fins, steady_lift=lift),
+                             actuator=ActuatorParams(mode=ActuatorMode.SERVO, **case))
+    ap = pp.actuator
+    kw = dict(eta0=[0.0, 0.0, 5.0, 0.2, -0.1, 0.3], alpha0=[0.1, -0.2, 0.0, ap.angle_max])
+    pc = Plant(pp, **kw)
+    pr = Plant(pp, compiled=False, **kw)
+    assert pc.compiled and not pr.compiled
+    assert pc.state_list() == pr.state_list()
+    rng = np.random.default_rng(RNG_SEED + 7)
+    specials = [math.nan, math.inf, -math.inf, 1e300, -1e300, 3e4, -0.0]
+    near_stop = mid = 0
+    for k in range(2500):
+        if k == 1200:  # reset with a fin on a stop: both start again from rest there
+            for p in (pc, pr):
+                p.reset(eta0=[0.0, 0.0, 5.0, 0.0, 0.0, 0.0], alpha0=[-ap.angle_max, 0.0, 0.05, 0.0])
+        mean = (8.0, -8.0, 0.0, 0.5, -0.5)[(k // 250) % 5]  # to both stops, then about
+        cmd = (rng.normal(mean, 3.0, 4)).tolist()
+        if k % 7 == 0:
+            cmd[k % 4] = specials[k % len(specials)]
+        if k % 13 == 0:
+            cmd = [0.0] * 4  # held reference: the lag settles
+        if k % 5 == 0:
+            cmd[2], cmd[3] = cmd[0], cmd[1]  # mirrored pairs: the twin shortcut
+        wave = (rng.normal(size=6) * [0, 80, 200, 20, 60, 10]).tolist()
+        tc = (1e-2, 1e-2, 1e-2, 1e-3, 5e-3, 3e-3)[k % 6]
+        cmd_arr = np.array(cmd) if k % 2 else cmd  # as the engine (arrays) and nodes (lists) pass it
+        pc.step(cmd_arr, wave, tc)
+        pr.step(cmd, wave, tc)
+        assert pc.state_list() == pr.state_list(), k
+        assert np.array_equal(pc.mean_acceleration, pr.mean_acceleration), k
+        assert np.array_equal(pc.fin_wrench_mean, pr.fin_wrench_mean), k
+        al, om = pc.alpha, pc.omega
+        assert np.all(np.abs(al) <= ap.angle_max) and np.all(np.abs(om) <= ap.rate_max * (1 + 1e-12)), k
+        near_stop += int(np.any(np.abs(al) > 0.99 * ap.angle_max))
+        mid += int(np.all(np.abs(al) < 0.9 * ap.angle_max))
+    assert pc.t == pr.t
+    assert near_stop > 200 and mid > 200  # the fins were driven onto the stops, and away again
+    # the same errors, state unchanged in both
+    for p in (pc, pr):
+        with pytest.raises(PlantInputError, match='tau_wave'):
+            p.step([0.0] * 4, [0.0, math.inf, 0.0, 0.0, 0.0, 0.0], 1e-2)
+        with pytest.raises(PlantInputError, match='omega0'):
+            p.reset(omega0=[0.0, 0.1, 0.0, 0.0])
+    assert pc.state_list() == pr.state_list()
+
+
+def test_servo_plant_kernel_args_carry_the_servo_state():
+    """The servo's state lives in the kernel's state array after the 19 plant states, so
+    that ``plant_jit.step`` (what the fused engine calls) steps it with the plant's own
+    arguments: a step through the kernel equals a step through the class."""
+    pp = dataclasses.replace(core_params(BASE).plant, actuator=ActuatorParams(mode=ActuatorMode.SERVO))
+    a, b = Plant(pp, alpha0=[0.1, 0.0, 0.0, -0.1]), Plant(pp, alpha0=[0.1, 0.0, 0.0, -0.1])
+    s, aux, kc = a.kernel_args
+    assert s.shape == (plant_jit.S_LEN,) and kc.shape == (plant_jit.K_LEN,)
+    assert s[19:23].tolist() == [0.1, 0.0, 0.0, -0.1] and not np.any(s[23:])
+    for k in range(30):
+        cmd = [3.0, -1.0, math.nan, 0.5] if k < 20 else [0.0] * 4
+        assert plant_jit.step(s, aux, kc, *cmd, 10.0, 50.0, 5.0, 20.0, 1.0, 1e-2, 10) == 0
+        b.step(cmd, [0.0, 10.0, 50.0, 5.0, 20.0, 1.0], 1e-2)
+        assert a.state_list() == b.state_list() and np.array_equal(a.fin_wrench_mean, b.fin_wrench_mean)
+    # a period that ends on the sub-step: the ramp is over, the reference held
+    assert s[27] == 0.0 and not np.any(s[23:27])
 
 
 @pytest.mark.parametrize('mode,terms,adapt', list(itertools.product(
@@ -210,6 +346,9 @@ FUSED_CASES = [
     {'model_terms': 'measured', 'depth_reference': 'actual', 'encounter_deg': 135.0},
     {'actuator': 'limited', 'initial_roll_deg': 10.0, 'control_rate_hz': 200.0},
     {'disturbance': 'none', 'initial_pitch_deg': 5.0},
+    {'actuator': 'servo'},  # the compiled servo in the fused loop, 1 kHz
+    {'actuator': 'servo', 'steady_lift': True, 'control_rate_hz': 100.0, 'model_terms': 'measured',
+     'initial_roll_deg': 10.0},  # the realistic preset's plant and rate, ideal sensors
 ]
 
 
