@@ -22,6 +22,9 @@ Sections (``--only`` picks some; default all):
 - ``profile``: one profiled run of each (``AUV_SIL_PROFILE``), split per node into DDS
   transport, callbacks and cores (bench/profile_split.py);
 - ``engine``: the in-process engine's microseconds per step and per core;
+- ``plant``: ``Plant.step`` microseconds per call, compiled against its reference, per
+  actuator mode (SERVO at the realistic preset's 100 Hz: 10 sub-steps), and the realistic
+  preset's in-process run with the plant compiled and with its reference path;
 - ``experiment``: wall time of the full paper experiment (``python -m auv_sil.cli experiment
   --disturbance feedforward``, its defaults: 18 runs at the documented record length, all cores);
 - ``waves``: HullWaveLoads.wrench microseconds per call at the default N and hull grid, and
@@ -62,7 +65,8 @@ sys.path.insert(0, str(HERE))
 
 import profile_split  # noqa: E402
 
-SECTIONS = ('dds', 'skeleton', 'graph', 'composed', 'live', 'profile', 'engine', 'experiment', 'waves', 'sweep')
+SECTIONS = ('dds', 'skeleton', 'graph', 'composed', 'live', 'profile', 'engine', 'plant', 'experiment', 'waves',
+            'sweep')
 ROLES = {'plant_node': 'plant', 'wave_node': 'waves', 'controller_node': 'controller',
          'recorder_node': 'recorder', 'wave_replay_node': 'waves', 'graph_container': 'graph'}
 CLK = os.sysconf('SC_CLK_TCK')
@@ -605,6 +609,79 @@ def bench_engine(repeats: int, duration_s: float) -> dict:
             'breakdown_cpu_us_per_step': {k: round(1e6 * v / n * min(cpu_share, 1.0), 2) for k, v in acc.items()}}
 
 
+def bench_plant(repeats: int, quick: bool) -> dict:
+    """``Plant.step`` us per call, compiled (plant_jit) against its plain-float reference
+    (``compiled=False``; SERVO: FinServo), per actuator mode at its bench rate: IDEAL and
+    LIMITED at Tc = 1 ms (one RK4 sub-step), SERVO (the realistic preset's plant, fin lift
+    on) at Tc = 10 ms (10 sub-steps). Repeats interleave the variants (one sitting). Then the
+    realistic preset in-process (servo plant, realistic sensors: the classes stepped from
+    Python), with the plant compiled and with its reference path, in s per 200 s record."""
+    import functools
+    from unittest import mock
+
+    import numpy as np
+
+    from auv_plant.actuator import ActuatorMode, ActuatorParams
+    from auv_plant.model import Plant
+    from auv_sil import engine
+    from auv_sil.scenario import Scenario, core_params
+    paper = core_params(Scenario()).plant
+    cases = {
+        'ideal_1ms': (paper, 1e-3, 2000 if quick else 5000),
+        'limited_1ms': (dataclasses.replace(paper, actuator=ActuatorParams(mode=ActuatorMode.LIMITED)), 1e-3,
+                        2000 if quick else 5000),
+        'servo_10ms': (core_params(Scenario.from_mapping({'preset': 'realistic'})).plant, 1e-2,
+                       300 if quick else 1000),
+    }
+    rng = np.random.default_rng(0)
+
+    def inputs(tc: float, n: int) -> tuple[list, list]:
+        # a 0.5 Hz, 0.8 rad/s fin-rate command flaps the fins +-0.25 rad (inside the stops),
+        # the fin pairs paired as the controller sends them; numpy arrays, as the engine passes
+        cmds = [np.array([1.0, -1.0, 1.0, -1.0]) * 0.8 * np.cos(np.pi * k * tc) for k in range(n)]
+        taus = [rng.normal(size=6) * [50, 500, 500, 80, 300, 100] for _ in range(n)]
+        return cmds, taus
+
+    data = {name: inputs(tc, n) for name, (_, tc, n) in cases.items()}
+    wall: dict = {f'{name}_{v}': [] for name in cases for v in ('compiled', 'reference')}
+    cpu: dict = {key: [] for key in wall}
+    for name, (pp, tc, _) in cases.items():  # compile / load the JIT cache first
+        Plant(pp).step(data[name][0][0], data[name][1][0], tc)
+    for _ in range(repeats):
+        for name, (pp, tc, n) in cases.items():
+            cmds, taus = data[name]
+            for variant in ('compiled', 'reference'):
+                plant = Plant(pp, eta0=[0.0, 0.0, 5.0, 0.0, 0.0, 0.0], compiled=variant == 'compiled')
+                assert plant.compiled == (variant == 'compiled')
+                step = plant.step
+                c0, t0 = time.process_time(), time.perf_counter()
+                for k in range(n):
+                    step(cmds[k], taus[k], tc)
+                wall[f'{name}_{variant}'].append(1e6 * (time.perf_counter() - t0) / n)
+                cpu[f'{name}_{variant}'].append(1e6 * (time.process_time() - c0) / n)
+    out: dict = {'us_per_step_wall': {k: spread(v) for k, v in wall.items()},
+                 'us_per_step_cpu': {k: spread(v) for k, v in cpu.items()},
+                 'steps': {name: n for name, (_, _, n) in cases.items()},
+                 'tc_s': {name: tc for name, (_, tc, _) in cases.items()},
+                 'sub_steps': {name: round(tc / pp.h) for name, (pp, tc, _) in cases.items()}}
+    out['reference_over_compiled_wall'] = {
+        name: round(median(wall[f'{name}_reference']) / median(wall[f'{name}_compiled']), 1) for name in cases}
+    # the realistic preset in-process: what the servo plant's compilation buys a run
+    rec_s = 5.0 if quick else 20.0
+    s = Scenario.from_mapping({'preset': 'realistic', 'duration_s': rec_s, 'transient_s': 0.0})
+    engine.run(dataclasses.replace(s, duration_s=0.1))
+    real: dict = {'compiled': [], 'reference_plant': []}
+    for _ in range(repeats):
+        real['compiled'].append(engine.run(s).wall_s * 200.0 / rec_s)
+        with mock.patch.object(engine, 'Plant', functools.partial(Plant, compiled=False)):
+            real['reference_plant'].append(engine.run(s).wall_s * 200.0 / rec_s)
+    out['realistic_engine'] = {'record_s': rec_s, 's_per_200s_record': {k: spread(v) for k, v in real.items()}}
+    for name in cases:
+        print(f'  plant {name}: compiled {median(wall[name + "_compiled"]):.1f} us, reference '
+              f'{median(wall[name + "_reference"]):.1f} us per step (wall)', flush=True)
+    return out
+
+
 def bench_experiment(quick: bool, work: pathlib.Path) -> dict:
     out_dir = work / 'experiment'
     cmd = [sys.executable, '-m', 'auv_sil.cli', 'experiment', '--disturbance', 'feedforward', '--out', str(out_dir)]
@@ -863,6 +940,18 @@ def table(res: dict) -> str:
                          f'{fmt(st["import_build_first_step_s"], ".2f")}; {fmt(st["plus_first_engine_run_s"], ".2f")}'))
         rows.append(('  per core us (wall x CPU share): ' + ' / '.join(en['breakdown_cpu_us_per_step']),
                      ' / '.join(f'{v:.1f}' for v in en['breakdown_cpu_us_per_step'].values())))
+    pl = res.get('plant')
+    if pl:
+        w = pl['us_per_step_wall']
+        for name in pl['steps']:
+            c, r = w[f'{name}_compiled'], w[f'{name}_reference']
+            rows.append((f'plant step us wall, {name} ({pl["sub_steps"][name]} sub-steps): compiled '
+                         '[min..max] / reference [min..max]',
+                         f'{fmt(c, ".1f")} [{fmt(c.get("min"), ".1f")} .. {fmt(c.get("max"), ".1f")}] / '
+                         f'{fmt(r, ".1f")} [{fmt(r.get("min"), ".1f")} .. {fmt(r.get("max"), ".1f")}]'))
+        re_ = pl['realistic_engine']['s_per_200s_record']
+        rows.append((f'realistic preset in-process, s per 200 s record ({pl["realistic_engine"]["record_s"]:g} s runs): '
+                     'plant compiled / reference', f'{fmt(re_["compiled"], ".2f")} / {fmt(re_["reference_plant"], ".2f")}'))
     ex = res.get('experiment')
     if ex:
         rows.append((f'experiment 18 runs x {ex["record_s"]:g} s, feedforward, in-process: wall s (CLI / process)',
@@ -932,6 +1021,7 @@ def main(argv: list[str] | None = None) -> int:
 
     steps = [('waves', lambda: bench_waves(repeats + 2, 5000 if quick else 20000, brute=True)),
              ('engine', lambda: bench_engine(repeats, 5.0 if quick else 10.0)),
+             ('plant', lambda: bench_plant(repeats + 2, quick)),
              ('dds', lambda: bench_dds(repeats, 1000 if quick else 3000, 300 if quick else 1000)),
              ('skeleton', lambda: bench_skeleton(['graph', 'noclock', 'norec', 'min', 'now'],
                                                  1 if quick else repeats, 2000 if quick else 5000)),
