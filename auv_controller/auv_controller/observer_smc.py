@@ -87,11 +87,12 @@ class ObserverSmcParams:
                                       source='design: the AHRS error (0.3 deg, 10 s) is as large as the wave '
                                              'roll in the wave band, the gyro (0.01 deg/s/sqrt(Hz)) is not; '
                                              '0.2 -> -37 %, 0.05 -> 68 %, 0.01 -> 75 % roll at 90 deg')
-    attitude_highpass: float = param(0.1, unit='rad/s', low=0.0, high=5.0,
-                                     doc='corner of the high-pass on the measured attitude and the disturbance '
-                                         'estimate (0: none)',
-                                     source='design: above the AHRS error band (10 s correlation), below the '
-                                            'wave band')
+    attitude_highpass: float = param(0.5, unit='rad/s', low=0.0, high=5.0,
+                                     doc='corner of the high-pass on the attitude and the disturbance estimate '
+                                         '(0: none)',
+                                     source='design: roll variance over t = 50-200 s at 90 deg, 5 m, seed 1 '
+                                            '(OFF 0.0127 deg^2): 0.1 -> 0.0032, 0.3 -> 0.0012, 0.5 -> 0.0007, '
+                                            '1.0 -> 0.0006 deg^2; below the roll natural frequency 0.88 rad/s')
     lambda_roll: float = param(1.0, unit='1/s', low=0.0, high=100.0, doc='sliding-surface slope, roll',
                                source='design')
     k_roll: float = param(1.0, unit='1/s', low=0.0, high=100.0, doc='linear reaching rate, roll', source='design')
