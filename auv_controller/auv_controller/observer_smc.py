@@ -93,6 +93,15 @@ class ObserverSmcParams:
                                      source='design: roll variance over t = 50-200 s at 90 deg, 5 m, seed 1 '
                                             '(OFF 0.0127 deg^2): 0.1 -> 0.0032, 0.3 -> 0.0012, 0.5 -> 0.0007, '
                                             '1.0 -> 0.0006 deg^2; below the roll natural frequency 0.88 rad/s')
+    disturbance_highpass: float = param(0.5, unit='rad/s', low=0.0, high=5.0,
+                                        doc='corner of the high-pass on the disturbance estimates (0: none)',
+                                        source='design: 0.1 leaves the slow sensor errors in the estimate '
+                                               '(135 deg, 5 m: roll worse than OFF)')
+    pitch_share: float = param(0.7, low=0.0, high=1.0,
+                               doc='largest fraction of the fin lift the pitch demand may use (roll has '
+                                   'priority within the rest)',
+                               source='design: 135 deg, 5 m, t = 50-200 s: 1.0 -> roll 82 %, 0.7 -> 80-87 %, '
+                                      '0.5 -> 83-89 % with the pitch unchanged (authority-bound there)')
     lambda_roll: float = param(1.0, unit='1/s', low=0.0, high=100.0, doc='sliding-surface slope, roll',
                                source='design')
     k_roll: float = param(1.0, unit='1/s', low=0.0, high=100.0, doc='linear reaching rate, roll', source='design')
@@ -229,7 +238,8 @@ class ObserverSmcController:
         damp = lw.model_damping_scale * u0
         self.eso_r = EsoAxis(self.I_r, damp * b[1][1], lw.observer_bandwidth, T, lw.observer_order)
         self.eso_p = EsoAxis(self.I_p, damp * d[1][1], lw.observer_bandwidth_pitch, T, lw.observer_order)
-        self.hp = [_HighPass(lw.attitude_highpass, T) for _ in range(4)]  # phi, theta, D_K, D_M
+        self.hp = [_HighPass(lw.attitude_highpass, T), _HighPass(lw.attitude_highpass, T),
+                   _HighPass(lw.disturbance_highpass, T), _HighPass(lw.disturbance_highpass, T)]  # phi, theta, D_K, D_M
         self.cf = [_Complementary(lw.attitude_crossover, T) for _ in range(2)]  # phi, theta
         rows_c, rows_d = self.lift.moment_rows(u0)
         self.c = [float(x) for x in rows_c]
@@ -313,7 +323,7 @@ class ObserverSmcController:
         if abs(a_roll) > F:
             a_roll, saturated = math.copysign(F, a_roll), True
         b_pitch = m_des / self.sum_d
-        room = F - abs(a_roll)
+        room = min(F - abs(a_roll), lw.pitch_share * F)
         if abs(b_pitch) > room:
             b_pitch, saturated = math.copysign(room, b_pitch), True
         k_alloc = a_roll * self.sum_c

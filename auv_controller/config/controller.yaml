@@ -38,6 +38,8 @@
     observer.observer_bandwidth_pitch: 6.0  # extended-state observer bandwidth of the pitch axis (default: design: tuned as the roll axis (order 2: 4 -> 39 %, 6 -> 45 % pitch at 135 deg; 6 -> 73 %, 10 -> 66 % at 90 deg)) [rad/s]
     observer.attitude_crossover: 0.01  # crossover of the complementary filter: the AHRS attitude below it, the integrated gyro rates above (default: design: the AHRS error (0.3 deg, 10 s) is as large as the wave roll in the wave band, the gyro (0.01 deg/s/sqrt(Hz)) is not; 0.2 -> -37 %, 0.05 -> 68 %, 0.01 -> 75 % roll at 90 deg) [rad/s]
     observer.attitude_highpass: 0.5  # corner of the high-pass on the attitude and the disturbance estimate (0: none) (default: design: roll variance over t = 50-200 s at 90 deg, 5 m, seed 1 (OFF 0.0127 deg^2): 0.1 -> 0.0032, 0.3 -> 0.0012, 0.5 -> 0.0007, 1.0 -> 0.0006 deg^2; below the roll natural frequency 0.88 rad/s) [rad/s]
+    observer.disturbance_highpass: 0.5  # corner of the high-pass on the disturbance estimates (0: none) (default: design: 0.1 leaves the slow sensor errors in the estimate (135 deg, 5 m: roll worse than OFF)) [rad/s]
+    observer.pitch_share: 0.7  # largest fraction of the fin lift the pitch demand may use (roll has priority within the rest) (default: design: 135 deg, 5 m, t = 50-200 s: 1.0 -> roll 82 %, 0.7 -> 80-87 %, 0.5 -> 83-89 % with the pitch unchanged (authority-bound there))
     observer.lambda_roll: 1.0  # sliding-surface slope, roll (default: design) [1/s]
     observer.k_roll: 1.0  # linear reaching rate, roll (default: design) [1/s]
     observer.eta_roll: 0.002  # switching gain, roll (default: design: about the observer residual) [rad/s^2]

@@ -89,6 +89,8 @@ class Scenario:
     observer_order: int = derived(ObserverSmcParams, 'observer_order')
     attitude_crossover: float = derived(ObserverSmcParams, 'attitude_crossover')
     attitude_highpass: float = derived(ObserverSmcParams, 'attitude_highpass')
+    disturbance_highpass: float = derived(ObserverSmcParams, 'disturbance_highpass')
+    pitch_share: float = derived(ObserverSmcParams, 'pitch_share')
     servo_lead: float = derived(ObserverSmcParams, 'servo_lead')
     model_inertia_scale: float = derived(ObserverSmcParams, 'model_inertia_scale')
     model_restoring_scale: float = derived(ObserverSmcParams, 'model_restoring_scale')
@@ -267,7 +269,8 @@ def core_params(s: Scenario) -> CoreParams:
     observer = ObserverSmcParams(observer_bandwidth=s.observer_bandwidth, attitude_highpass=s.attitude_highpass,
                                  attitude_crossover=s.attitude_crossover,
                                  observer_bandwidth_pitch=s.observer_bandwidth_pitch,
-                                 observer_order=s.observer_order,
+                                 observer_order=s.observer_order, disturbance_highpass=s.disturbance_highpass,
+                                 pitch_share=s.pitch_share,
                                  servo_lead=s.servo_lead, model_inertia_scale=s.model_inertia_scale,
                                  model_restoring_scale=s.model_restoring_scale,
                                  model_damping_scale=s.model_damping_scale)
