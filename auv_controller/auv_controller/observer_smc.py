@@ -56,6 +56,7 @@ from dataclasses import dataclass
 from auv_io.spec import check_fields, param
 from auv_plant.actuator import ActuatorParams
 from auv_plant.fin_lift import FinLiftParams
+from auv_plant.fins import FinParams
 from auv_plant.params import VehicleParams
 
 from .controller import ControllerOutput
@@ -115,6 +116,12 @@ class ObserverSmcParams:
                              source='design')
     boundary: float = param(0.01, unit='rad/s', low=0.0, high=10.0, low_open=True,
                             doc='boundary layer eps of sat(s/eps)', source='design: above the gyro noise')
+    design_speed: float = param(1.832, unit='m/s', low=0.0, high=10.0, low_open=True,
+                                doc='speed the gains are designed at: below it the demanded moments scale '
+                                    'with (U0 / design_speed)^2, the fins\' lift, so the fin motion per unit '
+                                    'disturbance stays that of the design speed',
+                                source='design: at 0.5 m/s the unscheduled loop is unstable '
+                                       '(linear_analysis: a pole at z = -7, the flapping reaction 20x the lift)')
     servo_lead: float = param(0.0, low=0.0, high=1.0,
                               doc='fraction of the servo time constant the reference leads by (0: none)',
                               source='design')
@@ -221,7 +228,8 @@ class ObserverSmcController:
     compiled = False  # plain Python at the realistic vehicle's 100 Hz (docs/observer_smc.md)
 
     def __init__(self, params: ControllerParams, vehicle: VehicleParams, actuator: ActuatorParams,
-                 law: ObserverSmcParams | None = None, lift: FinLiftParams | None = None) -> None:
+                 law: ObserverSmcParams | None = None, lift: FinLiftParams | None = None,
+                 fins: FinParams | None = None) -> None:
         self.params = params.validate()
         self.law = (law or ObserverSmcParams()).validate()
         self.vehicle = vehicle.validate()
@@ -254,12 +262,20 @@ class ObserverSmcController:
         self.band = actuator.time_constant * actuator.rate_max
         self.Ts = actuator.time_constant
         self.T = T
+        self.schedule = min(1.0, (u0 / self.law.design_speed) ** 2)
+        # the seed's flapping terms [14] of each fin, s_i (a1 w|w| + a2 w_dot) cos(alpha), as
+        # K = y Fz, M = -x Fz: per fin (y s a1, y s a2, -x s a1, -x s a2)
+        fp = fins or FinParams()
+        pos, sign = fp.positions.tolist(), fp.mounting_sign.tolist()
+        self.flap = [(pos[i][1] * sign[i] * fp.a1, pos[i][1] * sign[i] * fp.a2,
+                      -pos[i][0] * sign[i] * fp.a1, -pos[i][0] * sign[i] * fp.a2) for i in range(4)]
         self.reset()
 
     def reset(self) -> None:
         """Back to the state before the first step (observer, filters, reference)."""
         self._started = False
         self.ref = [0.0] * 4
+        self.ref_rate = [0.0] * 4  # the rate commanded last period (the servo reference's ramp)
         self.alpha_des_prev = [0.0] * 4
 
     def _f(self, alpha: float) -> float:
@@ -293,10 +309,19 @@ class ObserverSmcController:
         sph, cph, tth = math.sin(phi), math.cos(phi), math.tan(theta)
         phi = self.cf[0](phi, p + tth * (q * sph + r * cph))
         theta = self.cf[1](theta, q * cph - r * sph)
-        # 1. the fins' moments from the measured angles; the observer
+        # 1. the fins' moments: the lift of the measured angles, and the flapping terms [14] of
+        #    the servo's motion as the commanded reference drives it (w = (r - alpha)/T_s,
+        #    w_dot = (r_rate - w)/T_s in the servo's linear band); the observer
         f_meas = [self._f(a) for a in al]
         k_fin = sum(ci * fi for ci, fi in zip(self.c, f_meas))
         m_fin = sum(di * fi for di, fi in zip(self.d, f_meas))
+        for i in range(4):
+            w_i = (self.ref[i] - al[i]) / self.Ts
+            wd_i = (self.ref_rate[i] - w_i) / self.Ts
+            ka1, ka2, ma1, ma2 = self.flap[i]
+            ca = math.cos(al[i])
+            k_fin += (ka1 * w_i * abs(w_i) + ka2 * wd_i) * ca
+            m_fin += (ma1 * w_i * abs(w_i) + ma2 * wd_i) * ca
         cth = math.cos(theta)
         d_k = self.eso_r.update(p, -self.zgw * cth * math.sin(phi), k_fin)
         d_m = self.eso_p.update(q, -self.zgw * math.sin(theta), m_fin)
@@ -312,6 +337,8 @@ class ObserverSmcController:
         s2 = q_f + lw.lambda_pitch * theta_h
         k_des = -d_kh - self.I_r * (lw.lambda_roll * p_f + lw.k_roll * s1 + lw.eta_roll * _sat(s1 / lw.boundary))
         m_des = -d_mh - self.I_p * (lw.lambda_pitch * q_f + lw.k_pitch * s2 + lw.eta_pitch * _sat(s2 / lw.boundary))
+        k_des *= self.schedule
+        m_des *= self.schedule
         if mode is ControlMode.OFF:
             k_des = m_des = 0.0
         elif mode is ControlMode.ROLL_ONLY:
@@ -343,6 +370,7 @@ class ObserverSmcController:
                 self.ref[i] = al[i]
             cmd.append((ref - self.ref[i]) / self.T)
             self.ref[i] = ref
+        self.ref_rate = cmd
         self.alpha_des_prev = alpha_des
         om = list(omega) if omega is not None else [0.0] * 4
         omegadot = tuple((c - w) / self.T for c, w in zip(cmd, om))

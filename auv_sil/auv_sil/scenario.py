@@ -91,6 +91,7 @@ class Scenario:
     attitude_highpass: float = derived(ObserverSmcParams, 'attitude_highpass')
     disturbance_highpass: float = derived(ObserverSmcParams, 'disturbance_highpass')
     pitch_share: float = derived(ObserverSmcParams, 'pitch_share')
+    design_speed: float = derived(ObserverSmcParams, 'design_speed')
     servo_lead: float = derived(ObserverSmcParams, 'servo_lead')
     model_inertia_scale: float = derived(ObserverSmcParams, 'model_inertia_scale')
     model_restoring_scale: float = derived(ObserverSmcParams, 'model_restoring_scale')
@@ -270,7 +271,7 @@ def core_params(s: Scenario) -> CoreParams:
                                  attitude_crossover=s.attitude_crossover,
                                  observer_bandwidth_pitch=s.observer_bandwidth_pitch,
                                  observer_order=s.observer_order, disturbance_highpass=s.disturbance_highpass,
-                                 pitch_share=s.pitch_share,
+                                 pitch_share=s.pitch_share, design_speed=s.design_speed,
                                  servo_lead=s.servo_lead, model_inertia_scale=s.model_inertia_scale,
                                  model_restoring_scale=s.model_restoring_scale,
                                  model_damping_scale=s.model_damping_scale)

@@ -172,3 +172,29 @@ def test_fins_stay_inside_their_limits(closed_loop_runs) -> None:
         rec = run.record
         assert np.max(np.abs(rec.fin_angle)) <= ap.angle_max
         assert np.max(np.abs(rec.fin_rate)) <= ap.rate_max * (1.0 + 1e-12)
+
+
+# ------------------------------------------------------------------ linearised analysis
+def test_linear_model_reproduces_the_closed_loop_and_has_margins() -> None:
+    """The linear model the margins are computed on (auv_controller.linear_analysis) against
+    the real closed loop: a 2 deg roll release in a calm sea (H13 = 1 mm), realistic fins
+    and lift, noise-free sensors: the two roll histories agree to 0.01 deg over 10 s (0.5 %
+    of the release). The loop has margins at U0 (gain >= 20 dB, phase >= 60 deg, delay >=
+    0.5 s) and both axes are stable at U0 and at 0.5 m/s."""
+    from auv_controller.linear_analysis import analyse, axis_model, simulate
+
+    s = Scenario.from_mapping({'preset': 'realistic', 'law': 'observer_smc', 'sensors': 'ideal', 'H13': 0.001,
+                               'T1': 3.86, 'initial_roll_deg': 2.0, 'duration_s': 10.0, 'transient_s': 0.0})
+    rec = engine.run(s, record=True).record
+    lin = simulate(axis_model('roll'), math.radians(2.0), s.n_steps)
+    assert np.max(np.abs(rec.phi - lin)) < math.radians(0.01)
+    assert rec.phi[-1] < math.radians(1.0), 'the release must actually decay'
+    for axis in ('roll', 'pitch'):
+        a = analyse(axis_model(axis))
+        assert a.stable and a.open_loop_stable
+        assert a.gain_margin_db >= 20.0 and a.phase_margin_deg >= 60.0 and a.delay_margin_s >= 0.5, a
+        assert analyse(axis_model(axis, speed=0.5)).stable
+    # the unscheduled law is unstable at 0.5 m/s (the flapping reaction dwarfs the lift there)
+    unscheduled = ObserverSmcParams(design_speed=0.5)
+    assert not analyse(axis_model('roll', speed=0.5, law=unscheduled)).stable or \
+        analyse(axis_model('roll', speed=0.5, law=unscheduled)).gain_margin_db < 6.0
