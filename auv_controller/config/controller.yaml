@@ -47,6 +47,7 @@
     observer.k_pitch: 1.0  # linear reaching rate, pitch (default: design) [1/s]
     observer.eta_pitch: 0.002  # switching gain, pitch (default: design) [rad/s^2]
     observer.boundary: 0.01  # boundary layer eps of sat(s/eps) (default: design: above the gyro noise) [rad/s]
+    observer.design_speed: 1.832  # speed the gains are designed at: below it the demanded moments scale with (U0 / design_speed)^2, the fins' lift, so the fin motion per unit disturbance stays that of the design speed (default: design: at 0.5 m/s the unscheduled loop is unstable (linear_analysis: a pole at z = -7, the flapping reaction 20x the lift)) [m/s]
     observer.servo_lead: 0.0  # fraction of the servo time constant the reference leads by (0: none) (default: design)
     observer.model_inertia_scale: 1.0  # factor on the model inertias I_r, I_p (default: 1: the plant's a22, c22)
     observer.model_restoring_scale: 1.0  # factor on the model restoring zG W (default: 1: the plant's zG W)

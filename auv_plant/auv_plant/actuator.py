@@ -80,6 +80,9 @@ class ActuatorParams:
     accel_max: float = param(math.radians(60.0) / 0.1, unit='rad/s^2', low=0.0, high=1.0e4, low_open=True,
                              doc='fin acceleration limit (limited mode)',
                              source='rate_max / T, T = 0.1 s of MSS npsauv.m')
+    stuck_fin: int = param(0, low=0, high=4,
+                           doc='a fin that ignores its commands (1..4; 0: none): it holds its angle (a '
+                               'jammed servo; robustness studies)', source='fault study: none by default')
     time_constant: float = param(0.1, unit='s', low=0.0, high=10.0, low_open=True,
                                  doc='time constant T of the first-order fin servo lag (servo mode)',
                                  source='MSS npsauv.m: T_actuator = 0.1 s (first-order lag)')

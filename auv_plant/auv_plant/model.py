@@ -440,6 +440,16 @@ class Plant:
             c2 = 0.0
         if not -inf < c3 < inf:
             c3 = 0.0
+        stuck = self._params.actuator.stuck_fin  # a jammed fin: its command is not obeyed
+        if stuck:
+            if stuck == 1:
+                c0 = 0.0
+            elif stuck == 2:
+                c1 = 0.0
+            elif stuck == 3:
+                c2 = 0.0
+            else:
+                c3 = 0.0
         if not (-inf < yw < inf and -inf < zw < inf and -inf < kw < inf
                 and -inf < mw < inf and -inf < nw < inf):
             raise PlantInputError(f'tau_wave = {[yw, zw, kw, mw, nw]!r} (Y Z K M N) must be '

@@ -81,6 +81,7 @@ class PlantNode:
         speed = declare_field(node, VehicleParams, 'U0', name='speed')
         actuator = ActuatorParams(
             time_constant=declare_field(node, ActuatorParams, 'time_constant', name='actuator.time_constant_s'),
+            stuck_fin=declare_field(node, ActuatorParams, 'stuck_fin', name='actuator.stuck_fin'),
             mode=declare_field(node, ActuatorParams, 'mode', name='actuator.mode'),
             angle_max=declare_field(node, ActuatorParams, 'angle_max', name='actuator.angle_max_deg', scale=deg,
                                     unit='deg'),

@@ -16,6 +16,7 @@
     hull_half_height_m: 0.5  # hull half-height (the wave model's R) [m]
     speed: 1.832  # surge speed U0 held constant [1] (default: nps-auv-ii.md: 6 ft/s) [m/s]
     actuator.time_constant_s: 0.1  # time constant T of the first-order fin servo lag (servo mode) (default: MSS npsauv.m: T_actuator = 0.1 s (first-order lag)) [s]
+    actuator.stuck_fin: 0  # a fin that ignores its commands (1..4; 0: none): it holds its angle (a jammed servo; robustness studies) (default: fault study: none by default)
     actuator.mode: ideal  # fin actuator model: ideal (the seed: no limits), limited (angle, rate, acceleration limits) or servo (first-order lag with rate and angle limits, auv_plant.fin_actuator) (default: seed [49]); one of: ideal, limited, servo
     actuator.angle_max_deg: 20.0  # fin angle stop (default: MSS npsauv.m: 20 deg) [deg]
     actuator.rate_max_deg_s: 59.99999999999999  # fin rate limit (limited and servo modes) (default: ASSUMPTION: 60 deg/s (no published fin rate for NPS AUV II, REMUS, Iver or Bluefin; docs/realistic-vehicle.md, sensitivity in docs/results.md)) [deg/s]

@@ -106,7 +106,7 @@ class RunResult:
 
 def _fusable(cores: Cores) -> bool:
     return (cores.plant.compiled and cores.waves.compiled and cores.controller.compiled
-            and not cores.sensing.realistic)
+            and not cores.sensing.realistic and not cores.plant.params.actuator.stuck_fin)
 
 
 def run(s: Scenario, *, record: bool = False, fused: bool | None = None,

@@ -195,6 +195,7 @@ def node_parameters(s: Scenario, *, bag_dir: pathlib.Path, options: GraphOptions
                   'actuator.rate_max_deg_s': math.degrees(pl.actuator.rate_max),
                   'actuator.accel_max_deg_s2': math.degrees(pl.actuator.accel_max),
                   'actuator.time_constant_s': float(pl.actuator.time_constant),
+                  'actuator.stuck_fin': int(pl.actuator.stuck_fin),
                   'fins.steady_lift': bool(pl.fins.steady_lift),
                   **_sensing_parameters(p.sensing, w),
                   'lockstep_timeout_s': float(options.lockstep_timeout_s), 'on_timeout': options.on_timeout,

@@ -110,6 +110,7 @@ class Scenario:
     fin_rate_max: float = derived(ActuatorParams, 'rate_max')
     fin_accel_max: float = derived(ActuatorParams, 'accel_max')
     fin_time_constant: float = derived(ActuatorParams, 'time_constant')
+    stuck_fin: int = derived(ActuatorParams, 'stuck_fin')
     steady_lift: bool = derived(FinParams, 'steady_lift')
     # --- sensors (the realistic vehicle; docs/realistic-vehicle.md)
     sensors: SensorMode = derived(SensingParams, 'mode')
@@ -258,7 +259,8 @@ def core_params(s: Scenario) -> CoreParams:
     """Map a scenario onto the wave, plant and controller parameters (one place only)."""
     vehicle = VehicleParams(U0=s.speed)
     actuator = ActuatorParams(mode=s.actuator, angle_max=s.fin_angle_max, rate_max=s.fin_rate_max,
-                              accel_max=s.fin_accel_max, time_constant=s.fin_time_constant)
+                              accel_max=s.fin_accel_max, time_constant=s.fin_time_constant,
+                              stuck_fin=s.stuck_fin)
     plant = PlantParams(vehicle=vehicle, fins=FinParams(steady_lift=s.steady_lift), actuator=actuator,
                         h=s.plant_step_s)
     waves = WaveParams(H13=s.H13, T1=s.T1, n_components=s.n_components, seed=s.seed,

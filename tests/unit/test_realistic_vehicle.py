@@ -224,3 +224,14 @@ def test_realistic_scenario_errors_are_one_line(fields, message) -> None:
     assert str(err.value).startswith(message), str(err.value)
     assert '\n' not in str(err.value)
     assert isinstance(err.value, (ScenarioError, Exception))
+
+
+def test_a_stuck_fin_ignores_its_commands_in_every_mode() -> None:
+    """actuator.stuck_fin = 3: fin 3 holds its angle whatever it is commanded; the others move."""
+    for mode in (ActuatorMode.SERVO, ActuatorMode.LIMITED, ActuatorMode.IDEAL):
+        for compiled in (True, False):
+            plant = Plant(PlantParams(actuator=ActuatorParams(mode=mode, stuck_fin=3)), compiled=compiled)
+            for _ in range(20):
+                plant.step([0.5, -0.5, 0.5, -0.5], [0.0] * 6, TC)
+            assert plant.alpha[2] == 0.0 and plant.omega[2] == 0.0, (mode, compiled)
+            assert abs(plant.alpha[0]) > 0.01

@@ -182,7 +182,7 @@ def test_a_renamed_case_keeps_its_run_ids():
 def test_the_realism_sensitivity_spec_switches_one_element_per_case():
     spec = load_spec(REPO / 'auv_sil/config/sweeps/realism_sensitivity.yaml')
     p = plan(spec)
-    assert (spec.n_cases, spec.n_points, len(spec.seeds), len(p.runs), p.baselines_added) == (16, 6, 2, 192, 0)
+    assert (spec.n_cases, spec.n_points, len(spec.seeds), len(p.runs), p.baselines_added) == (16, 6, 1, 96, 0)
     ref = Scenario.from_mapping({'duration_s': 200.0, 'transient_s': 50.0, 'depth_m': 5.0, 'encounter_deg': 45.0,
                                 'mode': 'integrated', 'seed': 1})
     first = {r.case: r.scenario for r in p.runs

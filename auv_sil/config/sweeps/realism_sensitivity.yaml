@@ -4,7 +4,7 @@
 # all of it (the realistic preset).
 #   tools/ros2run auv_sil sil sweep auv_sil/config/sweeps/realism_sensitivity.yaml --out results/realism
 #   tools/ros2run auv_sil sil sweep-table results/realism --markdown
-# 16 cases x 3 encounter angles x OFF/integrated x 2 seeds = 192 runs of 200 s (statistics from
+# 16 cases x 3 encounter angles x OFF/integrated x 1 seed = 96 runs of 200 s (statistics from
 # 50 s), depth 5 m (docs/sensitivity.md gives the measured wall time).
 # With `sensors: realistic` every sensor model is on with its default noise, so a case that
 # wants one sensor element sets the others to zero (encoder_bits 32: no quantisation to speak of;
@@ -50,4 +50,4 @@ cases:
   - {name: measured_terms, model_terms: measured}
   # --- everything: 100 Hz, no feedforward, measured terms, servo fins, lift, all sensors
   - {name: realistic, preset: realistic}
-seeds: 2
+seeds: 1
