@@ -18,18 +18,22 @@ __all__ = ['CLASSES', 'render', 'main']
 
 
 def _classes() -> list[type]:
+    from auv_controller.observer_smc import ObserverSmcParams
     from auv_controller.params import ControllerParams
     from auv_plant.actuator import ActuatorParams
     from auv_plant.fin_actuator import FinEncoderParams, FinServoParams
     from auv_plant.fin_lift import FinLiftParams
     from auv_plant.model import PlantParams
     from auv_plant.params import InitialCondition, Lockstep, VehicleParams
+    from auv_plant.fins import FinParams
+    from auv_plant.sensing import SensingParams
     from auv_plant.sensors import DepthParams, DvlParams, ImuParams
     from auv_sil.scenario import Scenario
     from auv_waves.params import WaveParams
 
     return [Scenario, WaveParams, VehicleParams, InitialCondition, Lockstep, PlantParams, ActuatorParams,
-            ControllerParams, ImuParams, DvlParams, DepthParams, FinServoParams, FinEncoderParams, FinLiftParams]
+            FinParams, ControllerParams, ObserverSmcParams, SensingParams, ImuParams, DvlParams, DepthParams,
+            FinServoParams, FinEncoderParams, FinLiftParams]
 
 
 CLASSES = _classes
