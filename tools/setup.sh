@@ -89,7 +89,10 @@ fi
 # 5. Ahead-of-time warm-up of the compiled cores (numba, cache in $venv/numba-cache): a short
 # engine run, fused and per step, compiles every kernel the engine and the nodes call, so
 # that no node compiles (tens of seconds) inside a lockstep start-up timeout. Redone when a
-# core's source or the venv changes (numba itself also recompiles a kernel whose file changed).
+# core's source or the venv changes. The old cache is emptied first: numba recompiles a
+# kernel whose own file changed, but not one that inlined a kernel of ANOTHER file that
+# changed (the fused engine loop calls the plant, wave and controller kernels), so a stale
+# entry would run the old code.
 jit_hash="$( cd "$root" && find auv_io auv_waves auv_plant auv_controller auv_sil \( -name __pycache__ -prune \) \
     -o \( -type f -name '*.py' \( -path 'auv_sil/auv_sil/engine*' -o -not -path 'auv_sil/*' \) -print0 \) \
     | hash_files)-$venv_hash"
@@ -98,6 +101,7 @@ if [ "${AUV_SIL_JIT_WARMUP:-1}" = "0" ]; then
   log "numba warm-up skipped (AUV_SIL_JIT_WARMUP=0)"
 elif [ "$(cat "$jit_stamp" 2>/dev/null)" != "$jit_hash" ]; then
   log "compiling the numba cores (JIT cache warm-up)"
+  rm -rf "$venv/numba-cache"
   "$root/tools/with-env.sh" python -c 'from auv_sil import engine; from auv_sil.scenario import Scenario
 s = Scenario(duration_s=0.01, transient_s=0.0)
 engine.run(s); engine.run(s, fused=False)' \
