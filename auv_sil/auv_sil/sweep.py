@@ -55,7 +55,9 @@ __all__ = ['SweepError', 'Progress', 'SweepResult', 'RunLog', 'connect', 'run_sw
 
 STAT_COLUMNS = ['roll_var_deg2', 'pitch_var_deg2', 'roll_efficiency_pct', 'pitch_efficiency_pct',
                 'roll_std_deg', 'pitch_std_deg', 'roll_sig_amp_deg', 'pitch_sig_amp_deg',
-                'roll_mean_deg', 'pitch_mean_deg', 'n_samples', 'window_s']
+                'roll_mean_deg', 'pitch_mean_deg', 'n_samples', 'window_s',
+                # the fins over the statistics window (rms over fins and samples; peak of any fin)
+                'fin_angle_rms_deg', 'fin_angle_peak_deg', 'fin_rate_rms_deg_s', 'fin_rate_peak_deg_s']
 TAIL_COLUMNS = ['wall_s', 'us_per_step', 'worker', 'status', 'reason']
 HEAD_COLUMNS = ['run_id', 'case', 'condition_id', 'off_run_id', 'in_grid']
 #: Seconds to wait for a scheduler given by address.
@@ -87,12 +89,20 @@ def _one(run_id: str, s: Scenario) -> tuple[dict[str, Any], RunStats | None]:
 
     t0 = time.perf_counter()
     try:
-        res = engine.run(s)
+        res = engine.run(s, record=True)
     except Exception as err:  # noqa: BLE001 - a failed run is a row, the sweep goes on
         reason = f'{type(err).__name__}: {err}'.replace('\n', ' ')[:500]
         return {'run_id': run_id, 'wall_s': time.perf_counter() - t0, 'status': 'failed',
                 'reason': reason, 'worker': _worker_name()}, None
-    rec = {'run_id': run_id, **asdict(res.stats), 'wall_s': time.perf_counter() - t0,
+    rec_ = res.record
+    window = rec_.t >= s.statistics_from_s - 1e-12
+    deg = math.degrees(1.0)
+    fa, fr = rec_.fin_angle[window], rec_.fin_rate[window]
+    fins = {'fin_angle_rms_deg': deg * math.sqrt(float((fa * fa).mean())),
+            'fin_angle_peak_deg': deg * float(abs(fa).max()),
+            'fin_rate_rms_deg_s': deg * math.sqrt(float((fr * fr).mean())),
+            'fin_rate_peak_deg_s': deg * float(abs(fr).max())}
+    rec = {'run_id': run_id, **asdict(res.stats), **fins, 'wall_s': time.perf_counter() - t0,
            'us_per_step': res.us_per_step, 'status': 'ok', 'reason': '', 'worker': _worker_name()}
     return rec, res.stats
 
@@ -253,7 +263,9 @@ SUMMARY_STATS = ['n_seeds', 'n_ok', 'roll_var_mean_deg2', 'roll_var_lo_deg2', 'r
                  'pitch_var_mean_deg2', 'pitch_var_lo_deg2', 'pitch_var_hi_deg2', 'roll_rms_deg', 'pitch_rms_deg',
                  'roll_efficiency_mean_pct', 'roll_efficiency_lo_pct', 'roll_efficiency_hi_pct',
                  'roll_efficiency_sd_pct', 'pitch_efficiency_mean_pct', 'pitch_efficiency_lo_pct',
-                 'pitch_efficiency_hi_pct', 'pitch_efficiency_sd_pct', 'wall_s_mean']
+                 'pitch_efficiency_hi_pct', 'pitch_efficiency_sd_pct', 'roll_efficiency_min_pct',
+                 'pitch_efficiency_min_pct', 'fin_angle_rms_deg', 'fin_angle_peak_deg', 'fin_rate_rms_deg_s',
+                 'fin_rate_peak_deg_s', 'wall_s_mean']
 
 
 def summarise(plan: Plan, rows: Mapping[str, Mapping[str, str]]) -> list[dict[str, Any]]:
@@ -289,6 +301,12 @@ def summarise(plan: Plan, rows: Mapping[str, Mapping[str, str]]) -> list[dict[st
             m, lo, hi, sd = mean_ci(eff)
             rec.update({f'{axis}_efficiency_mean_pct': m, f'{axis}_efficiency_lo_pct': lo,
                         f'{axis}_efficiency_hi_pct': hi, f'{axis}_efficiency_sd_pct': sd})
+            rec[f'{axis}_efficiency_min_pct'] = min(eff) if eff else float('nan')  # the worst seed
+        for col, how in (('fin_angle_rms_deg', 'mean'), ('fin_angle_peak_deg', 'max'),
+                         ('fin_rate_rms_deg_s', 'mean'), ('fin_rate_peak_deg_s', 'max')):
+            vals = [_to_float(r.get(col, '')) for r in ok]
+            vals = [v for v in vals if v == v]
+            rec[col] = (max(vals) if how == 'max' else math.fsum(vals) / len(vals)) if vals else float('nan')
         walls = [_to_float(r['wall_s']) for r in ok]
         rec['wall_s_mean'] = math.fsum(walls) / len(walls) if walls else float('nan')
         rec.update({k: mapping[k] for k in rest})

@@ -41,6 +41,9 @@ COLUMNS = (
     ('pitch_var', 'pitch var (deg²)'),
     ('roll_eff', 'roll eff. (%) [95 % CI]'),
     ('pitch_eff', 'pitch eff. (%) [95 % CI]'),
+    ('worst', 'worst seed roll / pitch (%)'),
+    ('fins', 'fin angle rms / peak (deg)'),
+    ('fin_rates', 'fin rate rms / peak (deg/s)'),
     ('seeds', 'seeds'),
 )
 #: Summary columns that are not scenario fields (statistics and bookkeeping).
@@ -113,6 +116,9 @@ def table_rows(summary: Sequence[Mapping[str, str]]) -> tuple[list[str], list[di
             'roll_var': _float(r.get('roll_var_mean_deg2')),
             'pitch_var': _float(r.get('pitch_var_mean_deg2')),
             'seeds': (_int(r.get('n_ok')), _int(r.get('n_seeds'))),
+            'worst': (_float(r.get('roll_efficiency_min_pct')), _float(r.get('pitch_efficiency_min_pct')), '.1f'),
+            'fins': (_float(r.get('fin_angle_rms_deg')), _float(r.get('fin_angle_peak_deg')), '.2f'),
+            'fin_rates': (_float(r.get('fin_rate_rms_deg_s')), _float(r.get('fin_rate_peak_deg_s')), '.1f'),
         })
         for axis in ('roll', 'pitch'):
             rec[f'{axis}_eff'] = tuple(_float(r.get(f'{axis}_efficiency_{s}_pct')) for s in ('mean', 'lo', 'hi'))
@@ -150,6 +156,9 @@ def format_table(keys: Sequence[str], records: Sequence[Mapping[str, Any]], *, m
             v = r[name]
             if name == 'seeds':
                 row.append(f'{v[0]}/{v[1]}')
+            elif name in ('worst', 'fins', 'fin_rates'):
+                a, b, fmt = v
+                row.append('—' if not (math.isfinite(a) and math.isfinite(b)) else f'{a:{fmt}} / {b:{fmt}}')
             elif name.endswith('_eff'):
                 row.append(_eff(v))
             else:

@@ -48,14 +48,16 @@ def test_sweep_table_of_a_synthetic_summary(tmp_path, capsys):
     assert sil_main(['sweep-table', str(tmp_path), '--markdown']) == 0
     md = capsys.readouterr().out.splitlines()
     assert md[0] == ('| case | encounter_deg | OFF roll var (deg²) | OFF pitch var (deg²) | roll var (deg²) | '
-                     'pitch var (deg²) | roll eff. (%) [95 % CI] | pitch eff. (%) [95 % CI] | seeds |')
-    assert md[1] == '|---|---:|---:|---:|---:|---:|---:|---:|---:|'
+                     'pitch var (deg²) | roll eff. (%) [95 % CI] | pitch eff. (%) [95 % CI] | '
+                     'worst seed roll / pitch (%) | fin angle rms / peak (deg) | fin rate rms / peak (deg/s) | seeds |')
+    assert md[1] == '|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|'
     assert len(md) == 2 + 6
     # paper, 45 deg: OFF 10.45 + 0.1 s (s = 1, 2, 3) -> 10.65; controlled 10 %; eff 90 + s -> 92 [89.5, 94.5]
     cells = [c.strip() for c in md[2].strip('|').split('|')]
     half = 2.0 * 4.302652729911275 / math.sqrt(3) / 2.0  # t(0.975, 2) * sd 1 / sqrt 3
     assert cells[:6] == ['paper', '45', '10.65', '5.325', '1.065', '0.5325']
-    assert cells[6] == f'92.0 [{92 - half:.1f}, {92 + half:.1f}]' and cells[8] == '3/3'
+    assert cells[6] == f'92.0 [{92 - half:.1f}, {92 + half:.1f}]' and cells[11] == '3/3'
+    assert cells[8] == '91.0 / ' + cells[8].split(' / ')[1]  # the worst of 91, 92, 93
     # plain text: the same cells, aligned
     assert sil_main(['sweep-table', str(tmp_path / 'summary.csv')]) == 0
     text = capsys.readouterr().out.splitlines()
@@ -69,7 +71,7 @@ def test_sweep_table_one_seed_several_modes_and_no_cases(tmp_path, capsys):
     keys, recs = table_rows(read_summary(tmp_path))
     assert keys == ['mode'] and [r['mode'] for r in recs] == ['roll_only', 'integrated']
     text = format_table(keys, recs, markdown=True).splitlines()
-    assert text[2].split('|')[-4].strip() == '91.0'  # one seed: the mean, no interval
+    assert text[2].split('|')[-7].strip() == '91.0'  # one seed: the mean, no interval
 
 
 def test_sweep_table_of_no_summary_is_one_line_and_exit_2(tmp_path, capsys):
