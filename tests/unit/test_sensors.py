@@ -430,7 +430,7 @@ def test_every_parameter_has_unit_range_and_source_and_the_defaults_validate() -
             n_assumptions += 'ASSUMPTION' in spec.source
         cls().validate()
     assert unitless == {'DvlParams.noise_fraction', 'DvlParams.dropout_probability',
-                        'FinLiftParams.law'}
+                        'FinLiftParams.law', 'FinEncoderParams.rate_source'}
     assert n_assumptions >= 15
 
 
