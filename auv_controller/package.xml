@@ -11,6 +11,7 @@
   <exec_depend>auv_io</exec_depend>
   <exec_depend>auv_plant</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
+  <exec_depend>python3-scipy</exec_depend>
   <exec_depend>auv_stab_msgs</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>nav_msgs</exec_depend>
