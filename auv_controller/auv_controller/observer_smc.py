@@ -103,15 +103,17 @@ class ObserverSmcParams:
                                    'priority within the rest)',
                                source='design: 135 deg, 5 m, t = 50-200 s: 1.0 -> roll 82 %, 0.7 -> 80-87 %, '
                                       '0.5 -> 83-89 % with the pitch unchanged (authority-bound there)')
-    lambda_roll: float = param(1.0, unit='1/s', low=0.0, high=100.0, doc='sliding-surface slope, roll',
-                               source='design')
+    lambda_roll: float = param(0.1, unit='1/s', low=0.0, high=100.0, doc='sliding-surface slope, roll',
+                               source='design: the attitude path carries the AHRS error; 200 s, seeds 1-2: '
+                                      '1.0 -> 92 / 12-27 %, 0.3 -> 48-54 %, 0.1 -> 95 / 56-60 % roll at '
+                                      '90 deg 5 m / 135 deg 10 m')
     k_roll: float = param(1.0, unit='1/s', low=0.0, high=100.0, doc='linear reaching rate, roll', source='design')
     eta_roll: float = param(0.002, unit='rad/s^2', low=0.0, high=10.0, doc='switching gain, roll',
                             source='design: about the observer residual')
-    lambda_pitch: float = param(1.0, unit='1/s', low=0.0, high=100.0, doc='sliding-surface slope, pitch',
-                                source='design')
-    k_pitch: float = param(1.0, unit='1/s', low=0.0, high=100.0, doc='linear reaching rate, pitch',
-                           source='design')
+    lambda_pitch: float = param(0.1, unit='1/s', low=0.0, high=100.0, doc='sliding-surface slope, pitch',
+                                source='design: as lambda_roll')
+    k_pitch: float = param(0.3, unit='1/s', low=0.0, high=100.0, doc='linear reaching rate, pitch',
+                           source='design: 1.0 -> 18-43 %, 0.3 -> 42-52 % pitch at 90 deg, 5 m (seeds 1-2)')
     eta_pitch: float = param(0.002, unit='rad/s^2', low=0.0, high=10.0, doc='switching gain, pitch',
                              source='design')
     boundary: float = param(0.01, unit='rad/s', low=0.0, high=10.0, low_open=True,
