@@ -136,7 +136,8 @@ def test_the_command_line_exits_nonzero_with_one_line_per_problem(ws: pathlib.Pa
 @pytest.mark.skipif(sys.prefix == sys.base_prefix, reason='needs the project venv (colcon, the ROS wheels)')
 def test_colcon_builds_what_auv_controller_needs_from_a_clean_base(tmp_path: pathlib.Path) -> None:
     """`colcon build --packages-up-to auv_controller` on a clean build/install base builds exactly the
-    packages auv_controller needs (the interface package with CMake, auv_io, auv_plant).
+    packages auv_controller needs (the interface package with CMake, auv_io, auv_plant, and auv_waves:
+    the plant node builds the sea its DVL and depth sensor see).
 
     About 50 s of CPU, most of it the interface package's CMake build (70-90 s of wall time on the
     shared 2-core machine at load 4-8). The same command for each of the six packages built
@@ -153,4 +154,4 @@ def test_colcon_builds_what_auv_controller_needs_from_a_clean_base(tmp_path: pat
     res = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=300)
     assert res.returncode == 0, res.stdout[-3000:] + res.stderr[-3000:]
     built = sorted(p.name for p in (base / 'install').iterdir() if p.is_dir())
-    assert built == ['auv_controller', 'auv_io', 'auv_plant', 'auv_stab_msgs'], built
+    assert built == ['auv_controller', 'auv_io', 'auv_plant', 'auv_stab_msgs', 'auv_waves'], built
