@@ -164,11 +164,9 @@ class PlantNode:
         The IMU and the encoder report at the control rate (not declared)."""
         node = self.node
         mode = declare_field(node, SensingParams, 'mode', name='sensors')
-        parts: dict[str, dict[str, object]] = {'imu': {}, 'dvl': {}, 'depth': {}, 'encoder': {}}
+        parts: dict[str, dict[str, object]] = {'imu': {'rate_hz': rate}, 'dvl': {}, 'depth': {},
+                                               'encoder': {'rate_hz': rate}}
         for name, (cls, fld) in sensing_fields().items():
-            if fld == 'rate_hz' and cls in (ImuParams, FinEncoderParams):
-                parts[name.split('.')[0]][fld] = rate
-                continue
             parts[name.split('.')[0]][fld] = declare_field(node, cls, fld, name=name)
         self._seed = declare_field(node, WaveParams, 'seed', description='scenario seed: the sensor '
                                    'noise streams and the sea of the DVL and depth sensor (as the wave node\'s)')

@@ -161,11 +161,13 @@ class Sensing:
 
 def sensing_fields() -> dict[str, tuple[type, str]]:
     """Node parameter name -> (class, field) of every sensor parameter a plant node declares
-    (``imu.gyro_noise_density``, ``dvl.rate_hz``, ``depth.noise_std``, ``encoder.bits``)."""
+    (``imu.gyro_noise_density``, ``dvl.rate_hz``, ``depth.noise_std``, ``encoder.bits``).
+    The IMU's and the encoder's ``rate_hz`` are not among them: they are the control rate."""
     out: dict[str, tuple[type, str]] = {}
     for prefix, cls in (('imu', ImuParams), ('dvl', DvlParams), ('depth', DepthParams),
                         ('encoder', FinEncoderParams)):
         for f in dataclasses.fields(cls):
+            if f.name == 'rate_hz' and cls in (ImuParams, FinEncoderParams):
+                continue
             out[f'{prefix}.{f.name}'] = (cls, f.name)
     return out
-

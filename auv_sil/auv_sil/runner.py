@@ -141,8 +141,6 @@ def _sensing_parameters(sensing: SensingParams, waves: WaveParams) -> dict[str, 
     out: dict[str, object] = {'sensors': sensing.mode.value, 'seed': int(waves.seed)}
     parts = {'imu': sensing.imu, 'dvl': sensing.dvl, 'depth': sensing.depth, 'encoder': sensing.encoder}
     for name, (cls, fld) in sensing_fields().items():
-        if fld == 'rate_hz' and name.split('.')[0] in ('imu', 'encoder'):
-            continue  # the control rate
         value = getattr(parts[name.split('.')[0]], fld)
         out[name] = value if isinstance(value, (bool, int, str)) else float(value)
     for fld in ('H13', 'n_components', 'encounter_deg', 'heading_deg'):
