@@ -19,6 +19,7 @@ from rclpy.time import Time
 from rclpy.time_source import TimeSource
 
 from auv_io.errors import StartupError
+from auv_io.intra import IntraProcess, local_readers, local_writers
 from auv_io.lifecycle import STOP
 
 __all__ = ['LeanSpinner', 'StampClock', 'spin_until_quiet', 'wait_for_matches', 'stamp_to_ns', 'ns_to_stamp']
@@ -85,7 +86,8 @@ class LeanSpinner:
     that a node does between waits (and paces itself) can be hooked in with :meth:`between_waits`.
     """
 
-    def __init__(self, node: Node, *, with_info: bool = False, poll_first: bool = False) -> None:
+    def __init__(self, node: Node, *, with_info: bool = False, poll_first: bool = False,
+                 intra: IntraProcess | None = None) -> None:
         """``with_info``: callbacks get ``(message, info)``, ``info`` being rmw's message info
         (``source_timestamp``, ``publication_sequence_number``, ...), instead of the message.
 
@@ -93,9 +95,13 @@ class LeanSpinner:
         nothing was there. Where the messages are usually there already (nodes composed in
         one process: the publisher's call delivered them), this skips the rcl wait, which
         costs about 50 us with 15 subscriptions even when it returns at once; an empty take
-        costs about 1 us."""
+        costs about 1 us.
+
+        ``intra``: the process's intra-process queue (:func:`auv_io.intra.wire`), dispatched
+        before DDS at every call."""
         self._nodes: list[tuple[Node, bool]] = [(node, with_info)]
         self._poll_first = poll_first
+        self._intra = intra
         self._hooks: list[Callable[[], Any]] = []
         self._rebuild()
 
@@ -127,13 +133,17 @@ class LeanSpinner:
         """Wait up to ``timeout_sec`` for messages; dispatch all that are ready; return how many."""
         for fn in self._hooks:
             fn()
+        n = self._intra.dispatch() if self._intra is not None else 0
         if not self._subs:  # nothing to wait on (rcl refuses an empty wait set)
-            time.sleep(max(timeout_sec, 0.0))
-            return 0
+            if not n:
+                time.sleep(max(timeout_sec, 0.0))
+            return n
         if self._poll_first:
-            n = self._take(self._all)
+            n += self._take(self._all)
             if n or timeout_sec == 0:
                 return n
+        elif n:
+            return n
         ws = self._ws
         ws.clear_entities()
         for s, _info in self._subs:
@@ -185,7 +195,9 @@ def wait_for_matches(node: Node, publishers: dict[str, Any], required_subs: dict
                 missing.append(f'{topic} has {have} of {n} readers')
         for topic, n in required_pubs.items():
             sub = subscriptions.get(topic)
-            have = sub.get_publisher_count() if sub is not None else node.count_publishers(topic)
+            have = local_writers(node, topic)  # wired inside this process (its DDS reader is gone)
+            if not have:
+                have = sub.get_publisher_count() if sub is not None else node.count_publishers(topic)
             if have < n:
                 missing.append(f'{topic} has {have} of {n} writers')
         if not missing:
@@ -212,4 +224,5 @@ def _lockstep_readers(node: Node, topic: str, pub: Any) -> int:
     infos = node.get_subscriptions_info_by_topic(topic)
     reliable = sum(1 for i in infos if i.qos_profile.reliability == ReliabilityPolicy.RELIABLE)
     matched = pub.get_subscription_count() if pub is not None else node.count_subscribers(topic)
-    return reliable if matched >= len(infos) else min(reliable, matched - (len(infos) - reliable))
+    remote = reliable if matched >= len(infos) else min(reliable, matched - (len(infos) - reliable))
+    return remote + (local_readers(pub) if pub is not None else 0)  # + readers wired in this process

@@ -171,7 +171,7 @@ def _graph_options(args: argparse.Namespace):
         live = {'live_port': args.live_port, 'live_host': args.live_host, 'live_decimate': args.live_decimate}
     return GraphOptions(domain_id=args.domain_id, network=args.network,
                         lockstep_timeout_s=args.lockstep_timeout, on_timeout=args.on_timeout,
-                        layout=args.layout, **live)
+                        layout=args.layout, intra_process=not args.no_intra_process, **live)
 
 
 def _graph_row(run):
@@ -592,7 +592,10 @@ def build_parser() -> argparse.ArgumentParser:
         p.add_argument('--layout', choices=['processes', 'composed'], default='processes',
                        help='processes: each node its own process, as ros2 run starts them (default); '
                             'composed: the same nodes in one process (auv_sil graph_container), the same bag, '
-                            'about 2.5x faster at 1 kHz')
+                            'about 5x faster at 1 kHz')
+        p.add_argument('--no-intra-process', action='store_true',
+                       help='composed layout: send the messages between its nodes through DDS too (default: '
+                            'handed over inside the process, as rclcpp intra-process comms; the same bag)')
 
     p = sub.add_parser('run', help='one scenario through the node graph, recorded to a bag')
     scenario_args(p)

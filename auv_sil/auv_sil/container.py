@@ -15,12 +15,20 @@ What it saves is what docs/performance.md measured as the four-process graph's l
 the per-message cost of waking another process on a 2-core machine (context switches, cold
 caches, the DDS receive threads).
 
+Intra-process delivery (the default; ``--no-intra-process`` turns it off): a message
+between two nodes of the container goes from the publisher's call straight to the local
+subscriptions' callbacks (:mod:`auv_io.intra`, rclcpp's ``use_intra_process_comms``),
+without the DDS copy, the takes and the empty polls. The nodes' DDS publishers stay, and
+publish whenever a reader in another process is matched, so outside tools see the same
+graph. The bag is the same either way (``tests/integration/test_container.py``).
+
 Usage (``ros2 run`` form)::
 
     tools/ros2run auv_sil graph_container [ROLE ...] --ros-args --params-file graph.yaml
 
 ROLE is one of ``recorder``, ``waves``, ``wave_replay``, ``controller``, ``plant``
-(default: ``recorder waves controller plant``). The parameter file is keyed by node name
+(default: ``recorder waves controller plant``); ``--no-intra-process`` sends every message
+through DDS. The parameter file is keyed by node name
 (``plant:``, ``waves:``, ``controller:``, ``recorder:``; the replay node is also
 ``waves``), as for any ROS 2 process hosting several nodes. Without ``plant`` the container
 spins until SIGINT / SIGTERM. The runner starts it with ``--layout composed``
@@ -38,10 +46,11 @@ import sys
 from collections.abc import Sequence
 
 from auv_io.errors import ParamError, StartupError
+from auv_io.intra import wire
 from auv_io.lifecycle import drain_publishers, init_process, run_profiled, stop_requested
 from auv_io.spin import LeanSpinner, spin_until_quiet
 
-__all__ = ['ROLES', 'DEFAULT_ROLES', 'parse_roles', 'main']
+__all__ = ['ROLES', 'DEFAULT_ROLES', 'NO_INTRA', 'parse_roles', 'main']
 
 #: role -> (module, class); the order is the build order (the plant last, as the runner starts it)
 ROLES = {
@@ -52,6 +61,7 @@ ROLES = {
     'plant': ('auv_plant.plant_node', 'PlantNode'),
 }
 DEFAULT_ROLES = ('recorder', 'waves', 'controller', 'plant')
+NO_INTRA = '--no-intra-process'  # the flag that sends every message through DDS
 
 
 def parse_roles(words: Sequence[str]) -> list[str]:
@@ -79,7 +89,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     from rclpy.utilities import remove_ros_args
     argv = list(sys.argv if argv is None else argv)
     try:
-        roles = parse_roles(remove_ros_args(args=argv)[1:])
+        words = remove_ros_args(args=argv)[1:]
+        intra = NO_INTRA not in words
+        roles = parse_roles([w for w in words if w != NO_INTRA])
     except ParamError as err:
         print(f'ERROR: {err}', file=sys.stderr, flush=True)
         return 2
@@ -96,8 +108,11 @@ def main(argv: Sequence[str] | None = None) -> int:
             raise ParamError('controller parameter trigger = timer is not served in graph_container (one lean '
                              'spinner, no timers); allowed: trigger sample, or run controller_node on its own')
         first = next(iter(apps.values()))
+        # publishers hand their bytes to this process's readers directly (before the spinner
+        # is built: it serves only the DDS subscriptions that remain)
+        bus = wire((app.node, role == 'recorder') for role, app in apps.items()) if intra else None
         # poll first: a message published in this process is already in its readers
-        spinner = LeanSpinner(first.node, with_info=roles[0] == 'recorder', poll_first=True)
+        spinner = LeanSpinner(first.node, with_info=roles[0] == 'recorder', poll_first=True, intra=bus)
         for role, app in apps.items():
             if app is not first:
                 spinner.add(app.node, with_info=role == 'recorder')
@@ -107,7 +122,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         if rec is not None:
             spinner.between_waits(rec.housekeeping)  # it paces itself (0.1 s adapt, 1 s lockstep)
             rec.announce()
-        print(f'READY graph_container {" ".join(roles)}', flush=True)
+        wired = f' intra_process={",".join(sorted(bus.topics))}' if bus is not None and bus.topics else ''
+        print(f'READY graph_container {" ".join(roles)}{wired}', flush=True)
         def drive() -> int:
             if 'plant' in apps:
                 return int(apps['plant'].run())

@@ -44,6 +44,7 @@ from auv_io.dds_profile import use_bench_dds_profile
 
 from auv_io.spec import Spec, check_value
 
+from auv_sil.container import NO_INTRA
 from auv_sil.errors import RunFailed
 from auv_sil.live import LiveError, check_live_options, check_port_free
 from auv_sil.results import ResultRow
@@ -87,6 +88,9 @@ class GraphOptions:
     # layout); 'composed': the same nodes in one process (auv_sil.container, a component
     # container's counterpart), 2-3 times faster on 2 cores (docs/performance.md)
     layout: str = 'processes'
+    # composed layout: messages between the container's nodes skip DDS (auv_io.intra,
+    # rclcpp's intra-process comms); False sends every message through DDS (A/B benchmarks)
+    intra_process: bool = True
     # live view (auv_sil.live): the recorder serves every recorded topic to Foxglove on
     # ws://live_host:live_port while the run goes (0: off), every live_decimate-th message
     live_port: int = 0
@@ -482,7 +486,8 @@ def run_graph(s: Scenario, bag_dir: pathlib.Path, options: GraphOptions | None =
 
             def start(role: str) -> None:
                 if composed:
-                    argv = [options.python, str(exes[role]), *hosted, '--ros-args', '--params-file',
+                    argv = [options.python, str(exes[role]), *hosted,
+                            *([] if options.intra_process else [NO_INTRA]), '--ros-args', '--params-file',
                             str(side / 'graph.yaml')]
                 else:
                     argv = [options.python, str(exes[role]), '--ros-args', '--params-file', str(side / f'{role}.yaml')]

@@ -35,8 +35,9 @@ def _payloads(bag) -> dict[str, list[tuple[int, bytes]]]:
     return out
 
 
-def _run(tmp, name: str, layout: str, s: Scenario):
-    run = run_graph(s, tmp / name, GraphOptions(startup_timeout_s=60.0, lockstep_timeout_s=20.0, layout=layout))
+def _run(tmp, name: str, layout: str, s: Scenario, **options):
+    run = run_graph(s, tmp / name, GraphOptions(startup_timeout_s=60.0, lockstep_timeout_s=20.0, layout=layout,
+                                                **options))
     assert run.status == 'ok', run.reason
     assert run.missing == 0, 'the recorder says published samples are not in the bag'
     return run
@@ -71,8 +72,73 @@ def test_composed_bag_equals_the_four_process_bag_and_the_engine(tmp_path):
     assert {t['topic_metadata']['name']: t['message_count'] for t in meta['topics_with_message_count']} == \
         dict.fromkeys(TOPICS, n + 1)
     log = (composed.bag.with_name(composed.bag.name + '.run') / 'graph.log').read_text()
-    assert 'READY graph_container recorder waves controller plant' in log
+    # every lockstep topic goes from its publisher to the container's readers without DDS
+    assert ('READY graph_container recorder waves controller plant intra_process=' + ','.join(sorted(TOPICS))) in log
     assert 'Traceback' not in log
+
+
+def test_intra_process_delivery_gives_the_bag_of_the_dds_path(tmp_path):
+    """The composed layout with its intra-process delivery (default) and with every message
+    through DDS (``intra_process=False``): the same messages, log times and CDR bytes."""
+    s = Scenario.from_mapping({'duration_s': 2.0, 'transient_s': 0.5, 'seed': 11, 'encounter_deg': 135.0})
+    intra = _run(tmp_path, 'intra', 'composed', s)
+    dds = _run(tmp_path, 'dds', 'composed', s, intra_process=False)
+    a, b = _payloads(intra.bag), _payloads(dds.bag)
+    assert sorted(a) == sorted(b) == sorted(TOPICS)
+    for topic in TOPICS:
+        assert a[topic] == b[topic], topic
+        assert len(a[topic]) == s.n_steps + 1, topic
+    log = (dds.bag.with_name(dds.bag.name + '.run') / 'graph.log').read_text()
+    assert 'READY graph_container recorder waves controller plant\n' in log  # nothing wired
+
+
+def _bumped(required: list[str]) -> list[str]:
+    """TOPIC=N -> TOPIC=N+1: one more reader (another process) to wait for."""
+    return [f'{t}={int(n) + 1}' for t, _, n in (r.partition('=') for r in required)]
+
+
+def test_a_reader_in_another_process_gets_every_message_of_an_intra_process_graph(ros_env, tmp_path):
+    """A second recorder in its own process, beside a composed graph whose nodes deliver to each
+    other inside their process: the publishers still publish on DDS while it is matched, and
+    its bag has every message of the container's own bag."""
+    s = Scenario.from_mapping({'duration_s': 2.0, 'transient_s': 0.5, 'seed': 5})
+    params = node_parameters(s, bag_dir=tmp_path / 'inside', options=GraphOptions(progress_interval_s=0.0))
+    for role in ('waves', 'controller', 'plant'):  # each publisher waits for the outside reader too
+        params[role]['required_subscribers'] = _bumped(params[role]['required_subscribers'])
+    cfile = tmp_path / 'graph.yaml'
+    cfile.write_text(yaml.safe_dump({r: {'ros__parameters': v} for r, v in params.items()}))
+    outside = dict(params['recorder'], output=str(tmp_path / 'outside'))
+    rfile = tmp_path / 'outside.yaml'
+    rfile.write_text(yaml.safe_dump({'/**': {'ros__parameters': outside}}))
+    env = {**ros_env, 'PYTHONUNBUFFERED': '1'}
+    rec = subprocess.Popen([sys.executable, str(find_executable('auv_sil', 'recorder_node')), '--ros-args',
+                            '--params-file', str(rfile)], env=env, text=True, stdout=subprocess.PIPE,
+                           stderr=subprocess.PIPE, stdin=subprocess.DEVNULL)
+    box = None
+    try:
+        box = subprocess.Popen(_container_argv([], cfile), env=env, text=True, stdout=subprocess.PIPE,
+                               stderr=subprocess.PIPE, stdin=subprocess.DEVNULL)
+        done = finish(box, 120.0)
+        assert done.returncode == 0, done.stderr
+        assert f'DONE steps={s.n_steps}' in done.stdout, done.stdout
+        assert 'intra_process=' + ','.join(sorted(TOPICS)) in done.stdout, done.stdout
+        rec.send_signal(signal.SIGINT)
+        out = finish(rec, 30.0)
+    finally:
+        for p in (box, rec):
+            if p is not None and p.poll() is None:
+                p.kill()
+                p.wait(timeout=10.0)
+    assert out.returncode == 0, out.stderr
+    closed = [ln for ln in out.stdout.splitlines() if ln.startswith('CLOSED recorder')]
+    assert len(closed) == 1 and ' missing=0 ' in closed[0], out.stdout
+    inside, other = _payloads(tmp_path / 'inside'), _payloads(tmp_path / 'outside')
+    assert sorted(other) == sorted(inside) == sorted(TOPICS)
+    for topic in TOPICS:
+        assert len(inside[topic]) == s.n_steps + 1, topic
+        assert [t for t, _ in other[topic]] == [t for t, _ in inside[topic]], topic
+        for (t, x), (_, y) in zip(inside[topic], other[topic]):  # across processes: padded to 4 B
+            assert y[:len(x)] == x and y[len(x):] == b'\0' * (len(y) - len(x)), (topic, t)
 
 
 def _container_argv(roles: list[str], params) -> list[str]:
