@@ -64,11 +64,20 @@ class StampClock:
                 node.destroy_subscription(sub)
                 ts._clock_sub = None
 
+    # The Time of the latest stamp, shared by the StampClocks of one process (nodes composed
+    # in one process set their clocks to the same stamp in every step).
+    _shared: list = [-1, None]
+
     def set(self, t_ns: int) -> None:
         """Move the node's sim clock to ``t_ns`` (ignored unless newer than the last)."""
         if self.active and t_ns > self._last:
             self._last = t_ns
-            now = Time(nanoseconds=t_ns, clock_type=ClockType.ROS_TIME)
+            shared = StampClock._shared
+            if shared[0] == t_ns:
+                now = shared[1]
+            else:
+                now = Time(nanoseconds=t_ns, clock_type=ClockType.ROS_TIME)
+                shared[0], shared[1] = t_ns, now
             ts = self._ts
             ts._last_time_set = now
             for clock in ts._associated_clocks:

@@ -50,8 +50,7 @@ def run_experiment(scenarios: Sequence[Scenario], *, jobs: int | None = None,
         # OpenBLAS would split the wave map's 210 x 212 matrix-vector product over two
         # threads whose spin-waits take the other worker's core (docs/performance.md).
         os.environ.setdefault('OPENBLAS_NUM_THREADS', '1')
-        ctx = multiprocessing.get_context('spawn')
-        with ctx.Pool(jobs) as pool:
+        with _pool(jobs, scenarios[0]) as pool:
             done = 0
             for i, row in pool.imap_unordered(_indexed, list(enumerate(scenarios))):
                 rows[i] = row
@@ -60,6 +59,18 @@ def run_experiment(scenarios: Sequence[Scenario], *, jobs: int | None = None,
                     progress(done, len(scenarios), row)
     wall = time.perf_counter() - t0
     return rows_with_efficiency([r for r in rows if r is not None]), wall
+
+
+def _pool(jobs: int, sample: Scenario):
+    """The worker pool. Where the platform can fork (Linux), the workers are forked from this
+    process after it has loaded the compiled cores once (a 1-step run of ``sample``): a
+    spawned worker would import them again and load every numba kernel from the cache, about
+    1.5 s of each worker's start (docs/performance.md). Elsewhere: spawned workers. Either
+    way a run depends only on its scenario."""
+    if 'fork' not in multiprocessing.get_all_start_methods():
+        return multiprocessing.get_context('spawn').Pool(jobs)
+    engine.run(dataclasses.replace(sample, duration_s=sample.control_period, transient_s=0.0))
+    return multiprocessing.get_context('fork').Pool(jobs)
 
 
 def _indexed(item: tuple[int, Scenario]) -> tuple[int, ResultRow]:
