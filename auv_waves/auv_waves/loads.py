@@ -28,6 +28,7 @@ exp and one cos over 2N values and three small matrix-vector products.
 from __future__ import annotations
 
 import math
+import struct
 from dataclasses import dataclass
 
 import numpy as np
@@ -137,6 +138,24 @@ def _f64(a: ArrayLike) -> NDArray[np.float64]:
     return np.array(a, dtype=np.float64)
 
 
+def _state_arrays(eta: ArrayLike, nu: ArrayLike,
+                  nu_dot: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64], NDArray[np.float64]]:
+    """eta, nu, nu_dot as float64 arrays; WaveInputError unless each is of shape (6,)."""
+    e, v, a = _f64(eta), _f64(nu), _f64(nu_dot)
+    if e.shape != (6,) or v.shape != (6,) or a.shape != (6,):
+        raise WaveInputError(f"eta, nu, nu_dot must be 6 numbers each (shapes {e.shape}, {v.shape}, "
+                             f"{a.shape})")
+    return e, v, a
+
+
+# t, eta, nu, nu_dot as 19 doubles into the head of the kernel's buffer (loads_jit.pack_blob):
+# for lists and tuples of numbers, the cheapest conversion there is (a Python float is stored
+# as it is, an int or numpy scalar as float() gives it, which is what np.array does too).
+_pack_state = struct.Struct(f"{loads_jit.STATE_SIZE}d").pack_into
+_ndarray = np.ndarray
+_empty = np.empty
+
+
 def _sinhc(u: NDArray[np.float64]) -> NDArray[np.float64]:
     """sinh(u)/u, 1 at u = 0."""
     out = np.ones_like(u)
@@ -150,7 +169,7 @@ def _sinhc(u: NDArray[np.float64]) -> NDArray[np.float64]:
 class HullWaveLoads:
     """Wave wrench on the simplified NPS AUV II hull (seed [4]-[13]).
 
-    Build once per run; :meth:`wrench` is then cheap (tens of microseconds at N = 100) and
+    Build once per run; :meth:`wrench` is then cheap (a few microseconds at N = 100) and
     deterministic (same inputs, bit-identical output). Linear theory: the hull grid keeps
     the nominal orientation (roll = pitch = 0, heading psi0 = ``params.heading_deg``); the
     vehicle's actual north/east position (or the nominal track) sets the wave phase, and the
@@ -168,8 +187,10 @@ class HullWaveLoads:
             irregular ITTC sea of ``params``. Its direction is the earth-frame travel
             direction beta; the encounter angle used for the hull is beta - psi0.
         compiled: evaluate with the compiled kernel ``loads_jit.wrench_into`` (default,
-            unless ``AUV_SIL_CORES=reference``) or with the numpy reference. The two agree
-            to rounding (``tests/unit/test_compiled_cores.py``), not bit for bit.
+            unless ``AUV_SIL_CORES=reference``; called through ``loads_jit.wrench_packed``
+            on one buffer of its arrays, which is cheaper to call from Python and gives the
+            same bits) or with the numpy reference. The two agree to rounding
+            (``tests/unit/test_compiled_cores.py``), not bit for bit.
 
     Raises:
         WaveParamError: a parameter, or dt, is out of range.
@@ -292,10 +313,14 @@ class HullWaveLoads:
         # The compiled kernel (loads_jit.wrench_into) on these same maps; None: the numpy
         # reference path below (AUV_SIL_CORES=reference, or ``compiled=False``).
         self._kernel_args: tuple[NDArray[np.float64], ...] | None = None
+        # The same arrays in one buffer, for the calls from Python (loads_jit.wrench_packed:
+        # two array arguments to unbox instead of fourteen); not shared with kernel_args.
+        self._blob: NDArray[np.float64] | None = None
         if compiled:
             self._kernel_args = loads_jit.pack(
                 self._W, self._b0, self._T, w, k, eps, amp, self._att_nominal,
                 odometry=self._odometry, cb=self._cb, sb=self._sb, track_rate=self._track_rate)
+            self._blob = loads_jit.pack_blob(*self._kernel_args)
 
     # ------------------------------------------------------------------ properties
     @property
@@ -353,11 +378,19 @@ class HullWaveLoads:
         The wrench is bit-identical to :meth:`wrench`; the elevation equals
         ``elevation(t, eta[0], eta[1])`` to rounding (the wave node publishes it).
         """
-        ka = self._kernel_args
-        if ka is not None:
-            out = np.empty(6)
-            zeta = loads_jit.wrench_into(float(t), _f64(eta), _f64(nu), _f64(nu_dot), *ka, out)
-            return out, zeta
+        blob = self._blob
+        if blob is not None:
+            out = _empty(6)
+            if type(eta) is not _ndarray and type(nu) is not _ndarray and type(nu_dot) is not _ndarray:
+                try:  # lists, tuples: straight into the buffer (see _pack_state)
+                    _pack_state(blob, 0, t, *eta, *nu, *nu_dot)
+                    packed = len(eta) == 6 and len(nu) == 6  # (19 numbers in all: nu_dot has 6)
+                except (TypeError, struct.error):
+                    packed = False  # not numbers: the general path converts or raises
+                if packed:
+                    return out, loads_jit.wrench_packed(blob, out)
+            e, v, a = _state_arrays(eta, nu, nu_dot)
+            return out, loads_jit.wrench_packed_state(float(t), e, v, a, blob, out)
         x, zeta = self._x(t, eta, nu, nu_dot, elevation=True)
         return self._wrench_of(x), zeta
 
@@ -377,11 +410,24 @@ class HullWaveLoads:
 
         Returns:
             (6,) float64, a new array. Same inputs give bit-identical output.
+
+        Raises:
+            WaveInputError: (compiled path) eta, nu or nu_dot is not 6 numbers.
         """
-        ka = self._kernel_args
-        if ka is not None:
-            out = np.empty(6)
-            loads_jit.wrench_into(float(t), _f64(eta), _f64(nu), _f64(nu_dot), *ka, out)
+        blob = self._blob
+        if blob is not None:  # as in wrench_and_elevation
+            out = _empty(6)
+            if type(eta) is not _ndarray and type(nu) is not _ndarray and type(nu_dot) is not _ndarray:
+                try:
+                    _pack_state(blob, 0, t, *eta, *nu, *nu_dot)
+                    packed = len(eta) == 6 and len(nu) == 6
+                except (TypeError, struct.error):
+                    packed = False
+                if packed:
+                    loads_jit.wrench_packed(blob, out)
+                    return out
+            e, v, a = _state_arrays(eta, nu, nu_dot)
+            loads_jit.wrench_packed_state(float(t), e, v, a, blob, out)
             return out
         return self._wrench_of(self._x(t, eta, nu, nu_dot))
 

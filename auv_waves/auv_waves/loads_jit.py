@@ -28,6 +28,22 @@ Layout of the constants (built once by ``pack``):
 - ``sc`` (6,): [odometry (1/0), cos beta, sin beta, dX0/dt on the track, nominal (1/0), N];
 - ``b0`` (P,), ``tm`` (6, P): the steady surge of each column and the drag-to-wrench map;
 - ``amp`` (N,): the component amplitudes; ``xbuf``, ``ybuf``: scratch of the call.
+
+From Python, numba's dispatcher type-checks and unboxes every array argument: called
+from Python, ``wrench_into`` and its 14 arrays cost about 0.8 us more per call than a
+two-array entry. So ``HullWaveLoads`` calls it through ``wrench_packed(blob, out)``:
+``pack_blob`` copies the arrays of ``pack`` into ONE float64 buffer, headed by the call's
+state, and ``wrench_packed`` takes views of it and calls ``wrench_into`` on them (the same
+kernel on the same numbers: bit-identical; the engine's fused loop still calls
+``wrench_into`` on the arrays of ``pack``). Like the scratch arrays, the buffer makes a call
+non-reentrant: one caller at a time per buffer. Layout of the buffer:
+
+    [t | eta (6) | nu (6) | nu_dot (6)]                  STATE_SIZE = 19, written per call
+    [N | r | 6 + P]                                      sizes (exact small integers)
+    [sc | ph | amp | vtt | ust | nub | b0 | tm | xbuf | ybuf]   row-major, in that order
+
+``wrench_packed_state(t, eta, nu, nu_dot, blob, out)`` is the same with the state given as
+(6,) arrays (the buffer's state part is then not read).
 """
 from __future__ import annotations
 
@@ -37,7 +53,7 @@ import numpy as np
 
 from auv_io.jit import njit
 
-__all__ = ['pack', 'wrench_into']
+__all__ = ['STATE_SIZE', 'pack', 'pack_blob', 'wrench_into', 'wrench_packed', 'wrench_packed_state']
 
 
 # Singular values of the row-normalised phase block kept: above this fraction of the largest.
@@ -220,3 +236,78 @@ def wrench_into(t, eta, nu, nu_dot, sc, ph, amp, vtt, ust, nub, b0, tm, xbuf, yb
     out[4] = o4
     out[5] = o5
     return zeta
+
+
+# ---------------------------------------------------------------------- one-buffer entry
+STATE_SIZE = 19  # [t | eta | nu | nu_dot] at the head of the buffer of ``pack_blob``
+_SIZES = STATE_SIZE  # then [N, r, 6 + P]
+_DATA = STATE_SIZE + 3  # then the arrays
+
+
+def pack_blob(sc, ph, amp, vtt, ust, nub, b0, tm, xbuf, ybuf):
+    """One contiguous float64 buffer holding a copy of the arrays of :func:`pack` (in that
+    order, row-major), after the state block and the sizes N, r, 6 + P; see the module's
+    docstring. The scratch parts are fresh zeros (the kernel overwrites them before use)."""
+    n = int(ph.shape[1])
+    r = int(vtt.shape[1])
+    m = int(ust.shape[1])
+    shapes = ((6,), (4, n), (n,), (2 * n, r), (r, m), (12, m), (m - 6,), (6, m - 6),
+              (3 * n + r,), (m,))
+    arrays = (sc, ph, amp, vtt, ust, nub, b0, tm, xbuf, ybuf)
+    for a, shape in zip(arrays, shapes):
+        if a.shape != shape or a.dtype != np.float64:
+            raise ValueError(f'pack_blob: an array of shape {a.shape} ({a.dtype}); expected {shape} float64')
+    head = np.zeros(_DATA)
+    head[_SIZES:_DATA] = (n, r, m)
+    parts = [head, *(np.ravel(a) for a in arrays[:8]), np.zeros(3 * n + r), np.zeros(m)]
+    return np.ascontiguousarray(np.concatenate(parts), dtype=np.float64)
+
+
+@njit
+def _views(blob):
+    """The arrays of :func:`pack` as views of the buffer of :func:`pack_blob`."""
+    n = int(blob[_SIZES])
+    r = int(blob[_SIZES + 1])
+    m = int(blob[_SIZES + 2])
+    p = m - 6
+    o = _DATA
+    sc = blob[o:o + 6]
+    o += 6
+    ph = blob[o:o + 4 * n].reshape((4, n))
+    o += 4 * n
+    amp = blob[o:o + n]
+    o += n
+    vtt = blob[o:o + 2 * n * r].reshape((2 * n, r))
+    o += 2 * n * r
+    ust = blob[o:o + r * m].reshape((r, m))
+    o += r * m
+    nub = blob[o:o + 12 * m].reshape((12, m))
+    o += 12 * m
+    b0 = blob[o:o + p]
+    o += p
+    tm = blob[o:o + 6 * p].reshape((6, p))
+    o += 6 * p
+    xbuf = blob[o:o + 3 * n + r]
+    o += 3 * n + r
+    ybuf = blob[o:o + m]
+    return sc, ph, amp, vtt, ust, nub, b0, tm, xbuf, ybuf
+
+
+# The two Python-facing entries keep the GIL (nogil=False): releasing and taking it back
+# costs about 0.1 us per call, more than a few-microsecond call in a single-threaded node
+# could give to another thread; the kernel called inside is the same either way.
+@njit(nogil=False)
+def wrench_packed(blob, out):
+    """``wrench_into`` on the buffer of :func:`pack_blob`, whose state block holds
+    [t | eta | nu | nu_dot]: writes the wrench (6,) into ``out``, returns zeta (m)."""
+    sc, ph, amp, vtt, ust, nub, b0, tm, xbuf, ybuf = _views(blob)
+    return wrench_into(blob[0], blob[1:7], blob[7:13], blob[13:19], sc, ph, amp, vtt, ust,
+                       nub, b0, tm, xbuf, ybuf, out)
+
+
+@njit(nogil=False)
+def wrench_packed_state(t, eta, nu, nu_dot, blob, out):
+    """``wrench_into`` with the state given as arrays and the constants of the buffer of
+    :func:`pack_blob` (its state block is not read)."""
+    sc, ph, amp, vtt, ust, nub, b0, tm, xbuf, ybuf = _views(blob)
+    return wrench_into(t, eta, nu, nu_dot, sc, ph, amp, vtt, ust, nub, b0, tm, xbuf, ybuf, out)

@@ -14,6 +14,9 @@ Claims checked here:
 - wave wrench (``loads_jit``): equal to the numpy reference to 1e-12 of the largest
   component of the wrench over the sample (the kernel's sincos, rank-r map and summation
   order round differently; measured about 3e-14), elevation to 1e-12 m;
+- wave wrench from Python (``loads_jit.wrench_packed`` / ``wrench_packed_state`` on the one
+  buffer of ``pack_blob``, what ``HullWaveLoads.wrench`` calls): bit-identical to
+  ``wrench_into`` on the arrays of ``kernel_args`` (what the fused engine loop calls);
 - engine: the fused compiled loop (``engine_jit.run_loop``) equals the per-step path
   through the classes (what the nodes call) bit for bit; the compiled engine stays within
   a stated tolerance of the all-reference engine.
@@ -42,6 +45,7 @@ from auv_sil import engine
 from auv_sil.scenario import DepthReference, Scenario, core_params
 from auv_waves import loads_jit
 from auv_waves.loads import HullWaveLoads
+from auv_waves.params import PhaseReference, WaveInputError
 
 BASE = Scenario()
 RNG_SEED = 20261213
@@ -337,6 +341,70 @@ def test_wave_wrench_on_a_physical_trajectory():
     assert worst <= 1e-12
     # the engine's recorded wave roll moment is of the same magnitude as the reference's
     assert 0.1 < np.max(np.abs(res.record.wave_roll_moment)) / np.max(np.abs(ref_k)) < 10.0
+
+
+PACKED_CASES = list(itertools.product([DepthReference.NOMINAL, DepthReference.ACTUAL],
+                                      [PhaseReference.ODOMETRY, PhaseReference.NOMINAL_TRACK]))
+
+
+@pytest.mark.parametrize('depth_ref,phase_ref', PACKED_CASES,
+                         ids=lambda v: v.name.lower())
+def test_wave_wrench_packed_entry_is_bit_identical_to_wrench_into(depth_ref, phase_ref):
+    s = dataclasses.replace(BASE, encounter_deg=60.0, depth_reference=depth_ref)
+    p = dataclasses.replace(core_params(s).waves, phase_reference=phase_ref)
+    wc = HullWaveLoads(p, s.control_period)
+    ka = wc.kernel_args
+    blob = wc._blob
+    views = loads_jit._views(blob)
+    assert len(views) == len(ka) and all(v.shape == a.shape for v, a in zip(views, ka))
+    assert all(np.array_equal(v, a) for v, a in zip(views[:8], ka[:8]))  # the constants
+    rng = np.random.default_rng(RNG_SEED + 5)
+    for _ in range(300):
+        t = float(rng.uniform(0.0, 400.0))
+        eta = [rng.normal() * 100, rng.normal() * 10, s.depth_m + rng.normal() * 0.3,
+               rng.normal() * 0.1, rng.normal() * 0.1, 0.0]
+        nu = [s.speed, *(rng.normal(size=5) * 0.1).tolist()]
+        nd = (rng.normal(size=6) * 0.1).tolist()
+        e, v, a = np.array(eta), np.array(nu), np.array(nd)
+        ref = np.empty(6)
+        z_ref = loads_jit.wrench_into(t, e, v, a, *ka, ref)
+        w, z = wc.wrench_and_elevation(t, eta, nu, nd)  # lists: the buffer's state block
+        assert np.array_equal(w, ref) and z == z_ref
+        assert np.array_equal(wc.wrench(t, eta, nu, nd), ref)
+        w, z = wc.wrench_and_elevation(t, e, v, a)  # float64 arrays: wrench_packed_state
+        assert np.array_equal(w, ref) and z == z_ref
+        assert np.array_equal(wc.wrench(t, e, v, a), ref)
+        out = np.empty(6)
+        assert loads_jit.wrench_packed_state(t, e, v, a, blob, out) == z_ref
+        assert np.array_equal(out, ref)
+    assert np.max(np.abs(ref)) > 1.0
+
+
+def test_wave_wrench_accepts_any_array_like_state():
+    wc = HullWaveLoads(core_params(BASE).waves, BASE.control_period)
+    eta = [3.0, -1.0, 5.1, 0.01, -0.02, 0.0]
+    nu = [1.832, 0.01, -0.02, 0.01, 0.02, 0.0]
+    nd = [0.0, 0.1, -0.1, 0.0, 0.2, 0.0]
+    ref = wc.wrench(1.5, np.array(eta), np.array(nu), np.array(nd))
+    for args in ((1.5, tuple(eta), tuple(nu), tuple(nd)),
+                 (np.float64(1.5), eta, np.array(nu), nd),  # mixed list / array
+                 (1.5, [np.float64(x) for x in eta], nu, nd),  # numpy scalars
+                 (1.5, eta, nu, np.array(nd)[None, :][0]),  # a view
+                 (1.5, eta, [str(x) for x in nu], nd)):  # numpy reads strings: so does wrench
+        assert np.array_equal(wc.wrench(*args), ref)
+        assert np.array_equal(wc.wrench_and_elevation(*args)[0], ref)
+    ints = wc.wrench(2, [3, -1, 5, 0, 0, 0], [2, 0, 0, 0, 0, 0], [0, 0, 0, 0, 0, 0])
+    assert np.array_equal(ints, wc.wrench(2.0, [3.0, -1.0, 5.0, 0, 0, 0], np.array([2.0, 0, 0, 0, 0, 0]),
+                                          np.zeros(6)))
+    f32 = np.array(eta, dtype=np.float32)
+    assert np.array_equal(wc.wrench(1.5, f32, nu, nd), wc.wrench(1.5, f32.tolist(), nu, nd))
+    for bad in ((eta[:5], nu + [0.0], nd + [0.0]),  # 19 numbers in all, split wrongly
+                (eta[:5], nu + [0.0], nd), (eta, nu[:5], nd), (eta, nu, nd + [0.0]),
+                (np.array(eta[:5]), nu, nd), (eta, nu, np.zeros((1, 6))), (eta, 1.0, nd)):
+        with pytest.raises(WaveInputError):
+            wc.wrench(1.5, *bad)
+        with pytest.raises(WaveInputError):
+            wc.wrench_and_elevation(1.5, *bad)
 
 
 FUSED_CASES = [
