@@ -86,8 +86,9 @@ else
   log "workspace built"
 fi
 
-# 5. Ahead-of-time warm-up of the compiled cores (numba, cache in $venv/numba-cache): a short
-# engine run, fused and per step, compiles every kernel the engine and the nodes call, so
+# 5. Ahead-of-time warm-up of the compiled cores (numba, cache in $venv/numba-cache): short
+# engine runs, fused and per step (auv_sil/engine_warmup.py), compile every kernel the engine
+# and the nodes call, so
 # that no node compiles (tens of seconds) inside a lockstep start-up timeout. Redone when a
 # core's source or the venv changes. The old cache is emptied first: numba recompiles a
 # kernel whose own file changed, but not one that inlined a kernel of ANOTHER file that
@@ -102,9 +103,7 @@ if [ "${AUV_SIL_JIT_WARMUP:-1}" = "0" ]; then
 elif [ "$(cat "$jit_stamp" 2>/dev/null)" != "$jit_hash" ]; then
   log "compiling the numba cores (JIT cache warm-up)"
   rm -rf "$venv/numba-cache"
-  "$root/tools/with-env.sh" python -c 'from auv_sil import engine; from auv_sil.scenario import Scenario
-s = Scenario(duration_s=0.01, transient_s=0.0)
-engine.run(s); engine.run(s, fused=False)' \
+  "$root/tools/with-env.sh" python -m auv_sil.engine_warmup \
     || { echo "setup: error: the numba warm-up failed" >&2; exit 1; }
   mkdir -p "$venv/numba-cache"
   printf '%s\n' "$jit_hash" > "$jit_stamp"

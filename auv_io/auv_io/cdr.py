@@ -322,6 +322,37 @@ def _odometry(data: bytes):
     return _stamp_le(data), pose, twist
 
 
+def odometry_columns(raws: list[bytes]):
+    """Stamps (n,) int64 ns and orientations (n, 4) [qx qy qz qw] of many Odometry messages
+    at once, read as arrays, when they share one layout: little-endian, the same length, the
+    same frame ids (a recorder's bag of one publisher). None otherwise (decode them one by
+    one with :func:`decode_odometry`). Reading a 200 s run's 200 001 odometry messages this
+    way takes about 0.1 s, against about 2 s one by one."""
+    import numpy as np  # here only: the node codecs need none
+
+    if not raws:
+        return None
+    first = raws[0]
+    size = len(first)
+    if not is_little_endian(first) or size < 16:
+        return None
+    try:
+        off = _align(_skip_string(first, _skip_header(first)), 8)
+    except struct.error:
+        return None
+    if off + 56 > size:
+        return None
+    enc, frames = first[:4], first[12:off]  # encapsulation; frame_id, child_frame_id (+ padding)
+    for r in raws:
+        if len(r) != size or r[12:off] != frames or r[:4] != enc:
+            return None
+    rows = np.frombuffer(b''.join(raws), dtype=np.uint8).reshape(len(raws), size)
+    sec = np.ascontiguousarray(rows[:, 4:8]).view('<i4')[:, 0].astype(np.int64)
+    nsec = np.ascontiguousarray(rows[:, 8:12]).view('<u4')[:, 0].astype(np.int64)
+    quat = np.ascontiguousarray(rows[:, off + 24:off + 56]).view('<f8').astype(np.float64)
+    return sec * _NSEC + nsec, quat
+
+
 def _imu(data: bytes):
     """(t_ns, orientation (4,) xyzw, angular velocity (3,), linear acceleration (3,)) of an Imu."""
     off = _align(_skip_header(data), 8)

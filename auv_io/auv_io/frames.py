@@ -234,6 +234,21 @@ def quaternion_enu_to_euler_ned(q: ArrayLike) -> tuple[float, float, float]:
     return euler_enu_to_ned(*euler_from_quaternion(x, y, z, w))
 
 
+def roll_pitch_ned_from_quaternions_enu(q: ArrayLike) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
+    """Roll and pitch (rad, NED/FRD) of many REP-103 quaternions (n, 4) [x, y, z, w]:
+    :func:`quaternion_enu_to_euler_ned`'s phi and theta with the same operations in the same
+    order, on arrays (numpy's atan2 and asin; equal to the per-sample result to a few ulp,
+    ``tests/unit/test_frames.py``)."""
+    q = np.asarray(q, dtype=np.float64)
+    x, y, z, w = q[:, 0], q[:, 1], q[:, 2], q[:, 3]
+    n = np.sqrt(x * x + y * y + z * z + w * w)
+    x, y, z, w = x / n, y / n, z / n, w / n
+    roll = np.arctan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
+    s = 2.0 * (w * y - z * x)
+    pitch = np.arcsin(np.maximum(-1.0, np.minimum(1.0, s)))
+    return roll, -pitch
+
+
 def roll_pitch_via_rep103(phi: float, theta: float, psi: float) -> tuple[float, float]:
     """Roll and pitch (rad, NED/FRD) as a reader of the REP-103 quaternion gets them back.
 

@@ -44,6 +44,8 @@ from mcap.records import (
 )
 
 from .bag_mcap import CHUNK_HEAD, MCAP_MAGIC, MESSAGE_HEAD, RECORD_HEAD, chunk_data
+
+_CHANNEL_ID = struct.Struct("<H")  # a Message record's first field
 from .errors import (
     BagCorruptError,
     BagTruncatedError,
@@ -555,7 +557,7 @@ class BagReader:
         with handle:
             counter = 0
             for i, block in enumerate(blocks):
-                rows = self._block_rows(handle, scan, block, counter)
+                rows = self._block_rows(handle, scan, block, counter, wanted)
                 counter += len(rows)
                 if wanted is not None:
                     rows = [r for r in rows if channels[r[2]].topic in wanted]
@@ -579,17 +581,28 @@ class BagReader:
         return out
 
     @staticmethod
-    def _block_rows(handle: Any, scan: FileScan, block: Block, counter: int) -> list[_Row]:
-        """The messages of one block as rows; registers Schema/Channel records it holds."""
+    def _block_rows(handle: Any, scan: FileScan, block: Block, counter: int,
+                    wanted: set[str] | None = None) -> list[_Row]:
+        """The messages of one block as rows; registers Schema/Channel records it holds.
+
+        ``wanted``: topics to keep. A message of a known channel of another topic is skipped
+        after reading its channel id (a campaign's statistics read 1 of 8 topics); one whose
+        channel is not defined yet is kept, so the check below still names it."""
         path = scan.report.path
         channels = scan.channels
         rows: list[_Row] = []
         unpack = MESSAGE_HEAD.unpack_from
+        channel_of = _CHANNEL_ID.unpack_from
+        skip: set[int] = set()
+        if wanted is not None:
+            skip = {cid for cid, ch in channels.items() if ch.topic not in wanted}
         if not block.is_chunk:
             for offset, length in block.messages:
                 handle.seek(offset)
                 body = handle.read(length)
                 channel_id, sequence, log_time, publish_time = unpack(body, 0)
+                if channel_id in skip:
+                    continue
                 rows.append((log_time, counter, channel_id, sequence, publish_time, body[22:]))
                 counter += 1
         else:
@@ -605,6 +618,8 @@ class BagReader:
                 if position > size:
                     raise BagCorruptError(f"{path}: chunk at byte {block.offset} holds a cut record")
                 if opcode == Opcode.MESSAGE:
+                    if skip and channel_of(data, start)[0] in skip:
+                        continue
                     channel_id, sequence, log_time, publish_time = unpack(data, start)
                     rows.append((log_time, counter, channel_id, sequence, publish_time, data[start + 22:position]))
                     counter += 1
@@ -613,6 +628,8 @@ class BagReader:
                     if opcode == Opcode.CHANNEL:
                         channel = Channel.read(stream)
                         channels.setdefault(channel.id, channel)
+                        if wanted is not None and channels[channel.id].topic not in wanted:
+                            skip.add(channel.id)
                     else:
                         schema = Schema.read(stream)
                         scan.schemas.setdefault(schema.id, schema)

@@ -20,7 +20,7 @@ from typing import Any
 
 import numpy as np
 from auv_io import cdr
-from auv_io.frames import quaternion_enu_to_euler_ned
+from auv_io.frames import quaternion_enu_to_euler_ned, roll_pitch_ned_from_quaternions_enu
 from numpy.typing import NDArray
 
 from auv_sil.bag import BagReader, MissingTopicError
@@ -310,6 +310,14 @@ def read_attitude(bag: pathlib.Path | str) -> Attitude:
     reader = BagReader(pathlib.Path(bag))
     if ODOM not in reader.topics():
         raise MissingTopicError(f'{bag}: topic /auv/odom is missing; the statistics need it')
+    type_name, type_hash = _types_and_hashes(reader)[ODOM]
+    if type_name == 'nav_msgs/msg/Odometry' and type_hash == cdr.TYPE_HASHES.get(type_name):
+        # the usual bag (one publisher, one layout): the columns as arrays, not message by message
+        columns = cdr.odometry_columns([m.data for m in reader.messages([ODOM])])
+        if columns is not None:
+            stamps, quat = columns
+            phi, theta = roll_pitch_ned_from_quaternions_enu(quat)
+            return Attitude(stamps * 1e-9, phi, theta, bool(reader.truncated))
     odom = read_series(reader, [ODOM])[ODOM]
     phi, theta = _roll_pitch(odom)
     return Attitude(odom.t, phi, theta, bool(reader.truncated))

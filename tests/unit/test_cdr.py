@@ -340,3 +340,19 @@ def test_stamp_reads_either_byte_order_and_refuses_short_bytes():
     assert cdr.stamp_ns(le) == cdr.stamp_ns(be) == t_ns
     with pytest.raises(cdr.CdrError, match='shorter than a CDR time stamp'):
         cdr.stamp_ns(le[:11])
+
+
+def test_odometry_columns_equal_the_per_message_decoder():
+    """``odometry_columns`` (the bag statistics' array read) gives the stamps and orientations
+    of ``decode_odometry`` bit for bit, and None for messages of different layouts."""
+    enc = cdr.odometry_encoder('world', 'base_link')
+    raws = [enc.encode(t_ns, _r(7), _r(6)) for t_ns in [*STAMPS, *range(0, 5_000_000, 1_000_000)]]
+    stamps, quat = cdr.odometry_columns(raws)
+    for k, raw in enumerate(raws):
+        t, pose, _ = cdr.decode_odometry(raw)
+        assert int(stamps[k]) == t
+        assert tuple(quat[k]) == tuple(pose[3:7])
+    other = cdr.odometry_encoder('odom', 'base_link').encode(7, _r(7), _r(6))  # another frame id
+    assert cdr.odometry_columns([*raws, other]) is None
+    assert cdr.odometry_columns([]) is None
+    assert cdr.odometry_columns([raws[0][:10]]) is None

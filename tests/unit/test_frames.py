@@ -142,3 +142,21 @@ def test_float_edge_maps_equal_the_numpy_maps() -> None:
         assert np.array_equal(np.array(ned_enu3(v3.tolist())), ned_to_enu(v3))
         assert frd_flu6(frd_flu6(v6.tolist())) == tuple(v6.tolist())  # its own inverse
         assert ned_enu3(ned_enu3(v3.tolist())) == tuple(v3.tolist())
+
+
+def test_array_roll_pitch_equals_the_per_sample_read_back():
+    """The bag reader's array path (``roll_pitch_ned_from_quaternions_enu``) against the
+    per-sample ``quaternion_enu_to_euler_ned``: within 2 ulp of pi (numpy's atan2 and asin
+    may differ from libm's in the last bit), on unnormalised quaternions of every attitude
+    and the gimbal edge."""
+    from auv_io.frames import quaternion_enu_to_euler_ned, roll_pitch_ned_from_quaternions_enu
+
+    rng = np.random.default_rng(5)
+    q = rng.normal(size=(20000, 4)) * rng.uniform(0.5, 2.0, size=(20000, 1))
+    q[:4] = [[0.0, 0.0, 0.0, 1.0], [0.0, 0.7071067811865476, 0.0, 0.7071067811865476],
+             [0.5, 0.5, 0.5, 0.5], [1.0, 0.0, 0.0, 0.0]]
+    phi, theta = roll_pitch_ned_from_quaternions_enu(q)
+    ref = np.array([quaternion_enu_to_euler_ned(row)[:2] for row in q])
+    tol = 2 * np.spacing(np.pi)
+    assert np.max(np.abs(phi - ref[:, 0])) <= tol
+    assert np.max(np.abs(theta - ref[:, 1])) <= tol
