@@ -65,8 +65,8 @@ sys.path.insert(0, str(HERE))
 
 import profile_split  # noqa: E402
 
-SECTIONS = ('dds', 'skeleton', 'graph', 'composed', 'live', 'profile', 'engine', 'plant', 'experiment', 'waves',
-            'sweep')
+SECTIONS = ('dds', 'skeleton', 'graph', 'composed', 'intra', 'live', 'profile', 'engine', 'plant', 'experiment',
+            'waves', 'sweep')
 ROLES = {'plant_node': 'plant', 'wave_node': 'waves', 'controller_node': 'controller',
          'recorder_node': 'recorder', 'wave_replay_node': 'waves', 'graph_container': 'graph'}
 CLK = os.sysconf('SC_CLK_TCK')
@@ -333,7 +333,7 @@ def dir_bytes(path: pathlib.Path) -> int:
 
 def graph_run(rate_hz: float, duration_s: float, work: pathlib.Path, name: str,
               profile_dir: pathlib.Path | None = None, overrides: dict | None = None,
-              layout: str = 'processes', live_port: int = 0) -> dict:
+              layout: str = 'processes', live_port: int = 0, intra_process: bool = True) -> dict:
     from auv_sil.runner import GraphOptions, run_graph
     from auv_sil.scenario import ModelTerms, Scenario
     # Below 200 Hz the FULL inversion's backward-difference v_dot term is unstable
@@ -358,8 +358,8 @@ def graph_run(rate_hz: float, duration_s: float, work: pathlib.Path, name: str,
         with Sampler() as sampler:
             def progress(sim: float, wall: float, _rtf: float) -> None:
                 marks.append((sim, wall, sampler.snapshot()))
-            run = run_graph(s, bag, GraphOptions(progress_interval_s=1.0, layout=layout, live_port=live_port),
-                            progress=progress)
+            run = run_graph(s, bag, GraphOptions(progress_interval_s=1.0, layout=layout, live_port=live_port,
+                                                 intra_process=intra_process), progress=progress)
     finally:
         if old is None:
             os.environ.pop('AUV_SIL_PROFILE', None)
@@ -443,6 +443,31 @@ def bench_graph(rates: list[float], duration_s: float, repeats: int, work: pathl
             rtf, over = out[key]['rtf']['median'], out[key]['overhead_s']['median']
             out[key]['record_s'] = record
             out[key]['runs_per_hour'] = round(3600.0 / (record / rtf + over), 1)
+    return out
+
+
+def bench_intra(duration_s: float, repeats: int, work: pathlib.Path) -> dict:
+    """The composed layout at 1 kHz with its intra-process delivery (the default) and with every
+    message through DDS (``intra_process=False``): ``repeats`` pairs, the order alternated."""
+    runs: dict[str, list[dict]] = {'intra': [], 'dds': []}
+    for i in range(repeats):
+        for variant in (('intra', 'dds') if i % 2 == 0 else ('dds', 'intra')):
+            name = f'intra_{variant}_{i}'
+            r = graph_run(1000.0, duration_s, work, name, layout='composed', intra_process=variant == 'intra')
+            runs[variant].append(r)
+            print(f'  composed 1khz {variant:5s} run {i + 1}/{repeats}: {r["status"]} RTF {r["rtf"]:.3f}  '
+                  f'CPU {r.get("cpu_us_per_step", {}).get("total", float("nan")):.0f} us/step  '
+                  f'load {r["load_start"][0]:.2f}->{r["load_end"][0]:.2f}', flush=True)
+            shutil.rmtree(work / name, ignore_errors=True)
+            shutil.rmtree(work / f'{name}.run', ignore_errors=True)
+    out: dict = {}
+    for variant, rs in runs.items():
+        ok = [r for r in rs if r['status'] == 'ok']
+        out[variant] = {'rtf': spread([r['rtf'] for r in ok]),
+                        'cpu_us_per_step': median([r.get('cpu_us_per_step', {}).get('total') for r in ok]),
+                        'runs': rs}
+    a, b = out['intra']['rtf'].get('median'), out['dds']['rtf'].get('median')
+    out['rtf_ratio'] = round(a / b, 3) if a and b else None
     return out
 
 
@@ -891,6 +916,15 @@ def table(res: dict) -> str:
         rows.append(('  wall per run incl. start/stop (s); overhead (s); bag bytes per simulated s',
                      f'{fmt(e["wall_s"], ".1f")}; {fmt(e["overhead_s"], ".1f")}; {fmt(e["bag_bytes_per_sim_s"], ".0f")}'))
         rows.append((f'  runs per hour ({e.get("record_s", 0):g} s record, one at a time)', fmt(e.get('runs_per_hour'), '.1f')))
+    if 'intra' in res:
+        e = res['intra']
+        for variant in ('intra', 'dds'):
+            v = e[variant]
+            rows.append((f'composed 1khz, {"intra-process delivery" if variant == "intra" else "every message via DDS"}: '
+                         f'RTF median [min .. max] (n); CPU us/step',
+                         f'{fmt(v["rtf"], ".3f")}  [{fmt(v["rtf"].get("min"), ".3f")} .. {fmt(v["rtf"].get("max"), ".3f")}] '
+                         f'({v["rtf"].get("n", 0)}); {fmt(v["cpu_us_per_step"], ".0f")}'))
+        rows.append(('  RTF ratio intra / DDS (medians, pairs alternated)', fmt(e.get('rtf_ratio'), '.2f')))
     for layout, e in res.get('live', {}).items():
         for variant in ('off', 'live_no_client', 'live_client'):
             v = e[variant]
@@ -1027,6 +1061,7 @@ def main(argv: list[str] | None = None) -> int:
                                                  1 if quick else repeats, 2000 if quick else 5000)),
              ('graph', lambda: bench_graph([1000.0, 100.0], duration, repeats, work)),
              ('composed', lambda: bench_graph([1000.0, 100.0], duration, repeats, work, layout='composed')),
+             ('intra', lambda: bench_intra(duration, repeats, work)),
              ('live', lambda: bench_live(duration, repeats, work)),
              ('profile', lambda: bench_profile([1000.0, 100.0], {1000.0: 5.0 if quick else 10.0,
                                                                  100.0: 10.0 if quick else 30.0}, work)),
