@@ -40,6 +40,7 @@ from typing import Any
 
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, ReliabilityPolicy
+from rclpy.serialization import serialize_message
 
 __all__ = ['IntraProcess', 'wire', 'local_readers', 'local_writers']
 
@@ -108,9 +109,11 @@ class IntraProcess:
         with_info = [cb for cb, wi in readers if wi]
 
         def publish(msg: Any) -> None:
-            if not isinstance(msg, bytes):  # a typed message: the node's own path, via DDS
-                dds_publish(msg)
-                return
+            if not isinstance(msg, bytes):  # a typed message: its CDR bytes, as DDS would deliver them
+                if not isinstance(msg, pub.msg_type):
+                    dds_publish(msg)  # rclpy's own TypeError
+                    return
+                msg = serialize_message(msg)
             for cb in plain:
                 append((cb, msg, None))
             if with_info:
