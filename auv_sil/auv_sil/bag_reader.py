@@ -44,8 +44,6 @@ from mcap.records import (
 )
 
 from .bag_mcap import CHUNK_HEAD, MCAP_MAGIC, MESSAGE_HEAD, RECORD_HEAD, chunk_data
-
-_CHANNEL_ID = struct.Struct("<H")  # a Message record's first field
 from .errors import (
     BagCorruptError,
     BagTruncatedError,
@@ -66,6 +64,7 @@ __all__ = [
 ]
 
 _INF = float("inf")
+_CHANNEL_ID = struct.Struct("<H")  # a Message record's first field
 # (log time, file order, channel id, sequence, publish time, data)
 _Row = tuple[int, int, int, int, int, bytes]
 _PARSED_OPCODES = frozenset(

@@ -156,6 +156,23 @@ _ndarray = np.ndarray
 _empty = np.empty
 
 
+def _compiled_wrench(blob: NDArray[np.float64], t: float, eta: ArrayLike, nu: ArrayLike, nu_dot: ArrayLike,
+                     out: NDArray[np.float64]) -> float:
+    """The compiled kernel on the buffer ``blob`` (``loads_jit.pack_blob``): the wrench into
+    ``out``, the elevation zeta returned. Lists and tuples go straight into the buffer's
+    state block (see _pack_state); anything else is converted (and checked) first."""
+    if type(eta) is not _ndarray and type(nu) is not _ndarray and type(nu_dot) is not _ndarray:
+        try:
+            _pack_state(blob, 0, t, *eta, *nu, *nu_dot)
+            packed = len(eta) == 6 and len(nu) == 6  # (19 numbers in all: nu_dot has 6)
+        except (TypeError, struct.error):
+            packed = False  # not numbers: the general path converts or raises
+        if packed:
+            return loads_jit.wrench_packed(blob, out)
+    e, v, a = _state_arrays(eta, nu, nu_dot)
+    return loads_jit.wrench_packed_state(float(t), e, v, a, blob, out)
+
+
 def _sinhc(u: NDArray[np.float64]) -> NDArray[np.float64]:
     """sinh(u)/u, 1 at u = 0."""
     out = np.ones_like(u)
@@ -381,16 +398,7 @@ class HullWaveLoads:
         blob = self._blob
         if blob is not None:
             out = _empty(6)
-            if type(eta) is not _ndarray and type(nu) is not _ndarray and type(nu_dot) is not _ndarray:
-                try:  # lists, tuples: straight into the buffer (see _pack_state)
-                    _pack_state(blob, 0, t, *eta, *nu, *nu_dot)
-                    packed = len(eta) == 6 and len(nu) == 6  # (19 numbers in all: nu_dot has 6)
-                except (TypeError, struct.error):
-                    packed = False  # not numbers: the general path converts or raises
-                if packed:
-                    return out, loads_jit.wrench_packed(blob, out)
-            e, v, a = _state_arrays(eta, nu, nu_dot)
-            return out, loads_jit.wrench_packed_state(float(t), e, v, a, blob, out)
+            return out, _compiled_wrench(blob, t, eta, nu, nu_dot, out)
         x, zeta = self._x(t, eta, nu, nu_dot, elevation=True)
         return self._wrench_of(x), zeta
 
@@ -415,19 +423,9 @@ class HullWaveLoads:
             WaveInputError: (compiled path) eta, nu or nu_dot is not 6 numbers.
         """
         blob = self._blob
-        if blob is not None:  # as in wrench_and_elevation
+        if blob is not None:
             out = _empty(6)
-            if type(eta) is not _ndarray and type(nu) is not _ndarray and type(nu_dot) is not _ndarray:
-                try:
-                    _pack_state(blob, 0, t, *eta, *nu, *nu_dot)
-                    packed = len(eta) == 6 and len(nu) == 6
-                except (TypeError, struct.error):
-                    packed = False
-                if packed:
-                    loads_jit.wrench_packed(blob, out)
-                    return out
-            e, v, a = _state_arrays(eta, nu, nu_dot)
-            loads_jit.wrench_packed_state(float(t), e, v, a, blob, out)
+            _compiled_wrench(blob, t, eta, nu, nu_dot, out)
             return out
         return self._wrench_of(self._x(t, eta, nu, nu_dot))
 
