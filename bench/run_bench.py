@@ -415,8 +415,7 @@ def bench_graph(rates: list[float], duration_s: float, repeats: int, work: pathl
             print(f'  graph {layout} {key:7s} run {i + 1}/{repeats}: {r["status"]} RTF {r["rtf"]:.3f}  wall {r["wall_s"]:.1f} s  '
                   f'CPU {r.get("cpu_us_per_step", {}).get("total", float("nan")):.0f} us/step  '
                   f'load {r["load_start"][0]:.2f}->{r["load_end"][0]:.2f}', flush=True)
-            shutil.rmtree(work / name, ignore_errors=True)
-            shutil.rmtree(work / f'{name}.run', ignore_errors=True)
+            _drop_run(work, name)
         ok = [r for r in runs if r['status'] == 'ok']
         roles = sorted({k for r in ok for k in r.get('cpu_us_per_step', {})})
         out[key] = {
@@ -446,6 +445,20 @@ def bench_graph(rates: list[float], duration_s: float, repeats: int, work: pathl
     return out
 
 
+def _drop_run(work: pathlib.Path, name: str) -> None:
+    """Remove a benchmark run's bag and its side folder."""
+    shutil.rmtree(work / name, ignore_errors=True)
+    shutil.rmtree(work / f'{name}.run', ignore_errors=True)
+
+
+def _variant_summary(rs: list[dict]) -> dict:
+    """RTF spread and median CPU per step of one variant's runs (the ok ones), with the runs."""
+    ok = [r for r in rs if r['status'] == 'ok']
+    return {'rtf': spread([r['rtf'] for r in ok]),
+            'cpu_us_per_step': median([r.get('cpu_us_per_step', {}).get('total') for r in ok]),
+            'runs': rs}
+
+
 def bench_intra(duration_s: float, repeats: int, work: pathlib.Path) -> dict:
     """The composed layout at 1 kHz with its intra-process delivery (the default) and with every
     message through DDS (``intra_process=False``): ``repeats`` pairs, the order alternated."""
@@ -458,14 +471,8 @@ def bench_intra(duration_s: float, repeats: int, work: pathlib.Path) -> dict:
             print(f'  composed 1khz {variant:5s} run {i + 1}/{repeats}: {r["status"]} RTF {r["rtf"]:.3f}  '
                   f'CPU {r.get("cpu_us_per_step", {}).get("total", float("nan")):.0f} us/step  '
                   f'load {r["load_start"][0]:.2f}->{r["load_end"][0]:.2f}', flush=True)
-            shutil.rmtree(work / name, ignore_errors=True)
-            shutil.rmtree(work / f'{name}.run', ignore_errors=True)
-    out: dict = {}
-    for variant, rs in runs.items():
-        ok = [r for r in rs if r['status'] == 'ok']
-        out[variant] = {'rtf': spread([r['rtf'] for r in ok]),
-                        'cpu_us_per_step': median([r.get('cpu_us_per_step', {}).get('total') for r in ok]),
-                        'runs': rs}
+            _drop_run(work, name)
+    out: dict = {variant: _variant_summary(rs) for variant, rs in runs.items()}
     a, b = out['intra']['rtf'].get('median'), out['dds']['rtf'].get('median')
     out['rtf_ratio'] = round(a / b, 3) if a and b else None
     return out
@@ -477,7 +484,7 @@ def bench_live(duration_s: float, repeats: int, work: pathlib.Path) -> dict:
     import socket
 
     sys.path.insert(0, str(ROOT / 'tests'))
-    from foxglove_client import FoxgloveClient
+    from support.foxglove_client import FoxgloveClient
 
     from auv_io.contract import TOPIC_TYPES
 
@@ -505,16 +512,9 @@ def bench_live(duration_s: float, repeats: int, work: pathlib.Path) -> dict:
                 print(f'  live {layout} {variant:15s} run {i + 1}/{repeats}: {r["status"]} RTF {r["rtf"]:.3f}  '
                       f'CPU {r.get("cpu_us_per_step", {}).get("total", float("nan")):.0f} us/step'
                       + (f'  client got {r["client_messages"]} messages' if client is not None else ''), flush=True)
-                shutil.rmtree(work / name, ignore_errors=True)
-                shutil.rmtree(work / f'{name}.run', ignore_errors=True)
-        e: dict = {}
-        for variant, rs in runs.items():
-            ok = [r for r in rs if r['status'] == 'ok']
-            e[variant] = {'rtf': spread([r['rtf'] for r in ok]),
-                          'cpu_us_per_step': median([r.get('cpu_us_per_step', {}).get('total') for r in ok]),
-                          'runs': rs}
-            if variant == 'live_client':
-                e[variant]['client_messages'] = [r.get('client_messages') for r in rs]
+                _drop_run(work, name)
+        e: dict = {variant: _variant_summary(rs) for variant, rs in runs.items()}
+        e['live_client']['client_messages'] = [r.get('client_messages') for r in runs['live_client']]
         base = e['off']['rtf'].get('median')
         for variant in ('live_no_client', 'live_client'):
             med = e[variant]['rtf'].get('median')
