@@ -8,8 +8,9 @@
   <license>Apache-2.0</license>
 
   <exec_depend>rclpy</exec_depend>
+  <exec_depend>auv_core</exec_depend>
   <exec_depend>auv_io</exec_depend>
-  <exec_depend>auv_plant</exec_depend>
+  <exec_depend>auv_bag</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>auv_stab_msgs</exec_depend>

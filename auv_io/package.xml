@@ -3,14 +3,13 @@
 <package format="3">
   <name>auv_io</name>
   <version>0.1.0</version>
-  <description>The AUV stabilisation bench's shared ROS I/O layer: topic contract, QoS, CDR codecs, frame conversions, typed parameters and their ROS declaration, the lean spinner and the node life cycle.</description>
+  <description>The AUV stabilisation bench's shared ROS I/O layer: topic contract, QoS, the ROS declaration of the cores' typed parameters, the lean spinner and the node life cycle.</description>
   <maintainer email="auv-stab-sil@example.com">AUV stabilisation SIL team</maintainer>
   <license>Apache-2.0</license>
 
   <exec_depend>rclpy</exec_depend>
   <exec_depend>rcl_interfaces</exec_depend>
-  <exec_depend>python3-numpy</exec_depend>
-  <exec_depend>python3-numba</exec_depend>
+  <exec_depend>auv_core</exec_depend>
   <!-- The interfaces the topic contract names and whose CDR layouts cdr.py decodes. -->
   <exec_depend>auv_stab_msgs</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>

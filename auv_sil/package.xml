@@ -8,26 +8,22 @@
   <license>Apache-2.0</license>
 
   <exec_depend>rclpy</exec_depend>
+  <exec_depend>auv_core</exec_depend>
   <exec_depend>auv_io</exec_depend>
+  <exec_depend>auv_bag</exec_depend>
+  <exec_depend>auv_recorder</exec_depend>
   <exec_depend>auv_waves</exec_depend>
   <exec_depend>auv_plant</exec_depend>
   <exec_depend>auv_controller</exec_depend>
   <exec_depend>auv_stab_msgs</exec_depend>
   <!-- Interfaces whose types the recorder, report and replay name (the bag schemas are read from their .msg files). -->
-  <exec_depend>builtin_interfaces</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>nav_msgs</exec_depend>
-  <exec_depend>rosgraph_msgs</exec_depend>
-  <exec_depend>sensor_msgs</exec_depend>
-  <!-- Python libraries. The keys python3-mcap-pip, python3-zstandard and python3-lz4 are not in the ROS rosdep database: tools/rosdep.yaml defines them. -->
+  <!-- Python libraries. python3-dask-distributed-pip is not in the ROS rosdep database: tools/rosdep.yaml defines it. -->
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
-  <exec_depend>python3-mcap-pip</exec_depend>
-  <exec_depend>python3-zstandard</exec_depend>
-  <exec_depend>python3-lz4</exec_depend>
-  <exec_depend>python3-foxglove-sdk-pip</exec_depend>
   <exec_depend>python3-dask-distributed-pip</exec_depend>
 
   <export>

@@ -1,14 +1,14 @@
 """Build script of the auv_sil ament_python package."""
 from glob import glob
 
-from setuptools import setup
+from setuptools import find_packages, setup
 
 package_name = 'auv_sil'
 
 setup(
     name=package_name,
     version='0.1.0',
-    packages=[package_name],
+    packages=find_packages(include=[package_name, package_name + '.*']),
     package_data={package_name: ['py.typed']},
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
@@ -25,11 +25,9 @@ setup(
     license='Apache-2.0',
     entry_points={
         'console_scripts': [
-            'graph_container = auv_sil.container:main',
-            'live_node = auv_sil.live_node:main',
-            'recorder_node = auv_sil.recorder_node:main',
+            'graph_container = auv_sil.graph.container:main',
             'sil = auv_sil.cli:main',
-            'wave_replay_node = auv_sil.wave_replay_node:main',
+            'wave_replay_node = auv_sil.graph.wave_replay_node:main',
         ],
     },
 )

@@ -224,7 +224,7 @@ def spread(values: list[float]) -> dict:
 
 # ---------------------------------------------------------------------- DDS reference
 def _env_domain(stack: contextlib.ExitStack) -> dict[str, str]:
-    from auv_sil.runner import claim_domain, graph_env
+    from auv_sil.graph.runner import claim_domain, graph_env
     dom = stack.enter_context(claim_domain(None))
     return graph_env(dom, network=False)
 
@@ -334,8 +334,8 @@ def dir_bytes(path: pathlib.Path) -> int:
 def graph_run(rate_hz: float, duration_s: float, work: pathlib.Path, name: str,
               profile_dir: pathlib.Path | None = None, overrides: dict | None = None,
               layout: str = 'processes', live_port: int = 0, intra_process: bool = True) -> dict:
-    from auv_sil.runner import GraphOptions, run_graph
-    from auv_sil.scenario import ModelTerms, Scenario
+    from auv_sil.graph.runner import GraphOptions, run_graph
+    from auv_sil.sim.scenario import ModelTerms, Scenario
     # Below 200 Hz the FULL inversion's backward-difference v_dot term is unstable
     # (docs/controller_findings.md); PAPER has the same message pattern (the controller also
     # reads /auv/odom), so the transport measured is the same.
@@ -437,7 +437,7 @@ def bench_graph(rates: list[float], duration_s: float, repeats: int, work: pathl
         }
         if ok:
             # one run of the documented record length through the graph, start-up included
-            from auv_sil.scenario import Scenario
+            from auv_sil.sim.scenario import Scenario
             record = Scenario().duration_s
             rtf, over = out[key]['rtf']['median'], out[key]['overhead_s']['median']
             out[key]['record_s'] = record
@@ -556,10 +556,10 @@ def _bench_profile(rates: list[float], durations: dict[float, float], work: path
 # ---------------------------------------------------------------------- in-process
 def bench_engine(repeats: int, duration_s: float) -> dict:
     import numpy as np  # noqa: F401
-    from auv_sil import engine
-    from auv_io.frames import roll_pitch_via_rep103 as roll_pitch
-    from auv_sil.engine import build_cores
-    from auv_sil.scenario import Scenario
+    from auv_sil.sim import engine
+    from auv_core.frames import roll_pitch_via_rep103 as roll_pitch
+    from auv_sil.sim.engine import build_cores
+    from auv_sil.sim.scenario import Scenario
     s = Scenario(duration_s=duration_s, transient_s=0.0)
     engine.run(dataclasses.replace(s, duration_s=0.01))  # compile / load the JIT cache first
     wall, cpu = [], []
@@ -573,8 +573,8 @@ def bench_engine(repeats: int, duration_s: float) -> dict:
     stepwise = [engine.run(s_short, fused=False).us_per_step for _ in range(repeats)]
     reference = [engine.run(s_short, compiled=False).us_per_step for _ in range(repeats)]
     startup = {}
-    code = ('import time; t0 = time.perf_counter(); from auv_sil import engine; '
-            'from auv_sil.scenario import Scenario; '
+    code = ('import time; t0 = time.perf_counter(); from auv_sil.sim import engine; '
+            'from auv_sil.sim.scenario import Scenario; '
             's = Scenario(duration_s=0.001, transient_s=0.0); c = engine.build_cores(s); '
             'x = c.plant.state_list(); w = c.waves.wrench(0.0, x[0:6], x[6:12], [0.0] * 6); '
             'o = c.controller.step(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, x[12:16], x[16:20], [0.0] * 6, '
@@ -590,7 +590,7 @@ def bench_engine(repeats: int, duration_s: float) -> dict:
         if runs:
             startup[label] = {'import_build_first_step_s': spread([r[0] for r in runs]),
                               'plus_first_engine_run_s': spread([r[1] for r in runs])}
-    # the engine's loop (auv_sil.engine.run), each core timed on its own (perf_counter around
+    # the engine's loop (auv_sil.sim.engine.run), each core timed on its own (perf_counter around
     # each call); keep it in step with engine.run
     cores = build_cores(s)
     plant, waves, controller, motion = cores.plant, cores.waves, cores.controller, cores.motion
@@ -599,7 +599,7 @@ def bench_engine(repeats: int, duration_s: float) -> dict:
                          'plant_step'), 0.0)
     pc = time.perf_counter
     wave_prev = [0.0] * 6
-    from auv_sil.scenario import ModelTerms
+    from auv_sil.sim.scenario import ModelTerms
     coupled = controller.params.model_terms is not ModelTerms.MEASURED
     loop_c0, loop_w0 = time.process_time(), pc()
     for k in range(n):
@@ -614,7 +614,7 @@ def bench_engine(repeats: int, duration_s: float) -> dict:
         t3 = pc()
         phi, theta = roll_pitch(eta[3], eta[4], eta[5])
         t4 = pc()
-        if coupled:  # as auv_sil.engine.run does
+        if coupled:  # as auv_sil.sim.engine.run does
             out = controller.step(t, phi, theta, nu[3], nu[4], nu[5], alpha, omega, wave_prev,
                                   v=nu[1], w=nu[2], vdot=nd[1], wdot=nd[2], rdot=nd[5])
         else:
@@ -646,10 +646,10 @@ def bench_plant(repeats: int, quick: bool) -> dict:
 
     import numpy as np
 
-    from auv_plant.actuator import ActuatorMode, ActuatorParams
+    from auv_core.actuator import ActuatorMode, ActuatorParams
     from auv_plant.model import Plant
-    from auv_sil import engine
-    from auv_sil.scenario import Scenario, core_params
+    from auv_sil.sim import engine
+    from auv_sil.sim.scenario import Scenario, core_params
     paper = core_params(Scenario()).plant
     cases = {
         'ideal_1ms': (paper, 1e-3, 2000 if quick else 5000),
@@ -712,7 +712,7 @@ def bench_experiment(quick: bool, work: pathlib.Path) -> dict:
     cmd = [sys.executable, '-m', 'auv_sil.cli', 'experiment', '--disturbance', 'feedforward', '--out', str(out_dir)]
     if quick:
         cmd += ['--duration', '20', '--transient', '5']
-    from auv_sil.scenario import Scenario
+    from auv_sil.sim.scenario import Scenario
     record_s = 20.0 if quick else Scenario().duration_s  # the documented record length (Scenario default)
     ru0 = resource.getrusage(resource.RUSAGE_CHILDREN)
     load0 = loadavg()
@@ -740,7 +740,7 @@ def bench_experiment(quick: bool, work: pathlib.Path) -> dict:
 
 def bench_waves(repeats: int, calls: int, brute: bool) -> dict:
     import numpy as np
-    from auv_sil.scenario import Scenario, core_params
+    from auv_sil.sim.scenario import Scenario, core_params
     from auv_waves.loads import HullWaveLoads
     p = core_params(Scenario()).waves
     model = HullWaveLoads(p, Scenario().control_period)
@@ -830,8 +830,8 @@ def bench_waves(repeats: int, calls: int, brute: bool) -> dict:
 # ---------------------------------------------------------------------- table
 def bench_sweep(repeats: int, quick: bool, work: pathlib.Path) -> dict:
     """Sweep throughput on LocalClusters of 1 and 2 workers, and the overhead per task."""
-    from auv_sil.sweep import connect, run_sweep
-    from auv_sil.sweep_spec import parse_spec, plan
+    from auv_sil.sweeps.sweep import connect, run_sweep
+    from auv_sil.sweeps.spec import parse_spec, plan
 
     record_s = 3.0 if quick else 10.0
     grid = {'depth_m': [5.0, 10.0], 'encounter_deg': [45.0, 90.0, 135.0], 'mode': ['off', 'roll_only', 'integrated']}

@@ -30,11 +30,11 @@ def next_domain_id() -> int:
 def ros_env(monkeypatch: pytest.MonkeyPatch):
     """Environment of one integration test: its own domain, localhost-only discovery.
 
-    The domain id is claimed with the runner's lock files (``auv_sil.runner.claim_domain``),
+    The domain id is claimed with the runner's lock files (``auv_sil.graph.runner.claim_domain``),
     so no other test, run or test session on this machine uses it at the same time. Applied
     to this process (for in-test rclpy contexts) and returned for child processes.
     """
-    from auv_sil.runner import claim_domain
+    from auv_sil.graph.runner import claim_domain
 
     with claim_domain() as domain:
         monkeypatch.setenv('ROS_DOMAIN_ID', str(domain))

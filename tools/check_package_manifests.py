@@ -7,6 +7,8 @@ A package *uses*:
   library, the package itself and relative imports, plus every ROS interface package whose
   type it names in code (a string such as ``'sensor_msgs/msg/Imu'`` or
   ``'nav_msgs/Odometry'``, outside docstrings: the type is resolved by name at run time).
+  An import on a line that carries the comment ``# optional dependency`` (a lazy import
+  inside the one function that needs it, e.g. the bag reader's rclpy decoding) is left out.
   ``setup.py`` is left out: its ``setuptools`` comes with the ``ament_python`` build type.
   Files under ``<pkg>/test/`` give the test uses;
 * for an ``ament_cmake`` package, every ``find_package(X)`` of its ``CMakeLists.txt`` and every
@@ -110,7 +112,11 @@ def _python_uses(text: str, ros_packages: frozenset[str]) -> dict[str, int]:
     docstrings: set[int] = set()
     found: dict[str, int] = {}
 
+    lines = text.splitlines()
+
     def add(name: str, node: ast.AST) -> None:
+        if '# optional dependency' in lines[node.lineno - 1]:
+            return  # a lazy import for an optional feature, not a run use
         found.setdefault(name.split('.')[0], node.lineno)
 
     for node in ast.walk(tree):  # breadth first: a docstring's owner comes before the docstring

@@ -63,7 +63,7 @@ fi
 "$venv/bin/python" "$root/tools/fix_wheel_cmake.py" >/dev/null
 
 # 4. The workspace. Python sources are symlink-installed, so only build inputs count.
-build_hash="$( cd "$root" && find auv_stab_msgs auv_io auv_waves auv_plant auv_controller auv_sil \
+build_hash="$( cd "$root" && find auv_stab_msgs auv_core auv_bag auv_io auv_waves auv_plant auv_controller auv_recorder auv_sil \
     \( -name __pycache__ -prune \) -o \( -type f \( -name package.xml -o -name setup.py -o -name setup.cfg \
     -o -name CMakeLists.txt -o -name '*.msg' -o -path '*/resource/*' -o -path '*/config/*' \) -print0 \) \
     | hash_files)-$venv_hash"
@@ -94,8 +94,8 @@ fi
 # kernel whose own file changed, but not one that inlined a kernel of ANOTHER file that
 # changed (the fused engine loop calls the plant, wave and controller kernels), so a stale
 # entry would run the old code.
-jit_hash="$( cd "$root" && find auv_io auv_waves auv_plant auv_controller auv_sil \( -name __pycache__ -prune \) \
-    -o \( -type f -name '*.py' \( -path 'auv_sil/auv_sil/engine*' -o -not -path 'auv_sil/*' \) -print0 \) \
+jit_hash="$( cd "$root" && find auv_core auv_io auv_waves auv_plant auv_controller auv_sil \( -name __pycache__ -prune \) \
+    -o \( -type f -name '*.py' \( -path 'auv_sil/auv_sil/sim/engine*' -o -not -path 'auv_sil/*' \) -print0 \) \
     | hash_files)-$venv_hash"
 jit_stamp="$venv/numba-cache/.auv-sil-jit-stamp"
 if [ "${AUV_SIL_JIT_WARMUP:-1}" = "0" ]; then
@@ -103,7 +103,7 @@ if [ "${AUV_SIL_JIT_WARMUP:-1}" = "0" ]; then
 elif [ "$(cat "$jit_stamp" 2>/dev/null)" != "$jit_hash" ]; then
   log "compiling the numba cores (JIT cache warm-up)"
   rm -rf "$venv/numba-cache"
-  "$root/tools/with-env.sh" python -m auv_sil.engine_warmup \
+  "$root/tools/with-env.sh" python -m auv_sil.sim.engine_warmup \
     || { echo "setup: error: the numba warm-up failed" >&2; exit 1; }
   mkdir -p "$venv/numba-cache"
   printf '%s\n' "$jit_hash" > "$jit_stamp"

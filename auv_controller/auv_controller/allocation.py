@@ -37,7 +37,7 @@ __all__ = [
 
 
 class FinsLike(Protocol):
-    """What the allocation needs of ``auv_plant.fins.FinParams`` (SI units)."""
+    """What the allocation needs of ``auv_core.fins.FinParams`` (SI units)."""
 
     @property
     def a1(self) -> float: ...  # drag coefficient of F = a1 w|w| + a2 w_dot, N s^2

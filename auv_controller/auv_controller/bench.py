@@ -29,8 +29,8 @@ def measure_step_time(
     fin angles/rates (else the controller's own [49] integration); ``numpy_inputs``:
     pass them and the wave wrench as numpy arrays (else lists of floats).
     """
-    from auv_plant.fins import FinParams
-    from auv_plant.params import VehicleParams
+    from auv_core.fins import FinParams
+    from auv_core.vehicle import VehicleParams
 
     ctl = IntegratedController(ControllerParams(mode=mode), VehicleParams(), FinParams())
     alpha: object = [0.1, 0.2, 0.1, 0.2]

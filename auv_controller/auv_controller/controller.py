@@ -20,7 +20,7 @@ from collections.abc import Sequence
 import numpy as np
 from typing import NamedTuple
 
-from auv_io.jit import COMPILED
+from auv_core.jit import COMPILED
 
 from . import controller_jit
 from .allocation import FinsLike
@@ -81,8 +81,8 @@ class IntegratedController:
 
     Args:
         params: gains and modes (validated here).
-        vehicle: ``auv_plant.params.VehicleParams`` (fields of ``smc.VehicleLike``).
-        fins: ``auv_plant.fins.FinParams`` (fields of ``allocation.FinsLike``).
+        vehicle: ``auv_core.vehicle.VehicleParams`` (fields of ``smc.VehicleLike``).
+        fins: ``auv_core.fins.FinParams`` (fields of ``allocation.FinsLike``).
 
     Raises:
         ControllerParamError: bad parameters, or vehicle/fin constants that make the

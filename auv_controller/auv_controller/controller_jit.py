@@ -21,7 +21,7 @@ import math
 
 import numpy as np
 
-from auv_io.jit import njit
+from auv_core.jit import njit
 
 __all__ = ['K_LEN', 'N_STATE', 'pack_constants', 'init_state', 'step']
 

@@ -5,7 +5,7 @@ in the paper's feedforward mode ``/waves/wrench``, and with ``model_terms`` pape
 (the default) the body velocity v, w, r from the ``/auv/odom`` twist (ground truth in SIL, a
 DVL-based odometry on a vehicle; docs/controller_findings.md), differenced over one period
 exactly as the in-process engine does. Messages are taken and published as serialized CDR
-(``auv_io.cdr``). Outputs: ``/auv/fins/cmd`` and
+(``auv_bag.cdr``). Outputs: ``/auv/fins/cmd`` and
 ``/controller/state``, stamped with the sample time.
 
 Two triggers (parameter ``trigger``):
@@ -33,11 +33,11 @@ from collections.abc import Mapping
 import math
 import sys
 
-from auv_plant.actuator import ActuatorParams
-from auv_plant.fins import FinParams
-from auv_io.frames import frd_flu3, frd_flu6, quaternion_enu_to_euler_ned
-from auv_plant.params import Lockstep, VehicleParams
-from auv_io import cdr
+from auv_core.actuator import ActuatorParams
+from auv_core.fins import FinParams
+from auv_core.frames import frd_flu3, frd_flu6, quaternion_enu_to_euler_ned
+from auv_core.vehicle import Lockstep, VehicleParams
+from auv_bag import cdr
 from auv_io.contract import FIN_NAMES, QOS_LOCKSTEP, QOS_VEHICLE_IN, QOS_VEHICLE_OUT, TOPICS
 from auv_io.errors import ParamError
 from auv_io.lifecycle import run_node, stop_requested
@@ -130,7 +130,7 @@ class ControllerNode:
         qos, qos_out = (lockstep_qos, lockstep_qos) if self.qos == 'lockstep' else (QOS_VEHICLE_IN, QOS_VEHICLE_OUT)
         self.pub_cmd = node.create_publisher(FinRateCommand, self.topics['fins_cmd'], qos_out)
         self.pub_state = node.create_publisher(ControllerState, self.topics['controller_state'], qos_out)
-        # Inputs are taken as serialized bytes and decoded with struct (auv_io.cdr).
+        # Inputs are taken as serialized bytes and decoded with struct (auv_bag.cdr).
         node.create_subscription(Imu, self.topics['imu'], self._on_imu, qos, raw=True)
         node.create_subscription(JointState, self.topics['fins_state'], self._on_fins, qos, raw=True)
         # Only what the configuration needs: the wave wrench in feedforward mode, the

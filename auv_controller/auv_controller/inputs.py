@@ -14,7 +14,7 @@ rules and the fault logic are unit-tested without DDS (``tests/unit/test_control
   the last period, as ``auv_waves.motion.BackwardDifference`` computes them in the engine.
 
 Frames: everything here is already in the core's FRD/NED convention (the node converts at
-its edge with ``auv_io.frames``).
+its edge with ``auv_core.frames``).
 """
 from __future__ import annotations
 

@@ -2,9 +2,9 @@
 nodes and the engine."""
 from __future__ import annotations
 
-from auv_plant.actuator import ActuatorParams
-from auv_plant.fins import FinParams
-from auv_plant.params import VehicleParams
+from auv_core.actuator import ActuatorParams
+from auv_core.fins import FinParams
+from auv_core.vehicle import VehicleParams
 
 from .controller import IntegratedController
 from .observer_smc import ObserverSmcController, ObserverSmcParams

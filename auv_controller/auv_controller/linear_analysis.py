@@ -30,10 +30,10 @@ import numpy as np
 from numpy.typing import NDArray
 from scipy.linalg import expm
 
-from auv_plant.actuator import ActuatorParams
-from auv_plant.fin_lift import FinLiftParams
-from auv_plant.fins import FinParams
-from auv_plant.params import VehicleParams
+from auv_core.actuator import ActuatorParams
+from auv_core.fin_lift import FinLiftParams
+from auv_core.fins import FinParams
+from auv_core.vehicle import VehicleParams
 
 from .observer_smc import ObserverSmcParams
 

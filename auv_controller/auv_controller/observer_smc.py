@@ -11,7 +11,7 @@ Model (per axis, decoupled; docs/observer_smc.md, the plant's rows [2], [3]):
     pitch: I_p q_dot = U0 d22 q - zG W sin(theta)          + M_fin(alpha) + D_M
 
 with I_r = a22, I_p = c22 (the mass-matrix diagonal), K_fin, M_fin the fins' steady lift
-at U0 (``auv_plant.fin_lift``, rows c, d: K = c . f(alpha), M = d . f(alpha),
+at U0 (``auv_core.fin_lift``, rows c, d: K = c . f(alpha), M = d . f(alpha),
 f = sin(alpha) cos(alpha)), and D_K, D_M the lumped disturbance: the waves plus every
 coupling the rows leave out (sway, yaw, heave, the seed's flapping terms, model error).
 
@@ -53,11 +53,11 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from auv_io.spec import check_fields, param
-from auv_plant.actuator import ActuatorParams
-from auv_plant.fin_lift import FinLiftParams
-from auv_plant.fins import FinParams
-from auv_plant.params import VehicleParams
+from auv_core.spec import check_fields, param
+from auv_core.actuator import ActuatorParams
+from auv_core.fin_lift import FinLiftParams
+from auv_core.fins import FinParams
+from auv_core.vehicle import VehicleParams
 
 from .controller import ControllerOutput
 from .params import ControllerInputError, ControllerParamError, ControllerParams, ControlMode

@@ -19,9 +19,9 @@ import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 
-from auv_io.spec import check_fields, default_of, param, parse_enum, spec_of
-from auv_plant.params import Lockstep
-from auv_io.spec import from_mapping as spec_from_mapping
+from auv_core.spec import check_fields, default_of, param, parse_enum, spec_of
+from auv_core.vehicle import Lockstep
+from auv_core.spec import from_mapping as spec_from_mapping
 
 __all__ = [
     "ControlLaw",
@@ -151,7 +151,7 @@ class ControllerParams:
     Sliding surfaces [36], [43]: s1 = -phi_dot - C_roll phi, s2 = -theta_dot - C_pitch theta.
     Adaptive neuron [30-33]: eps(k) = k' sum w_i' x_i + eps(k-1), Hebb rate eta.
 
-    Every field is declared with :func:`auv_io.spec.param` (default, unit, range, source in
+    Every field is declared with :func:`auv_core.spec.param` (default, unit, range, source in
     one place; the controller node's ROS parameters and ``Scenario`` derive from it).
     """
 

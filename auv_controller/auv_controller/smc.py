@@ -47,7 +47,7 @@ __all__ = [
 
 
 class VehicleLike(Protocol):
-    """What the control law needs of ``auv_plant.params.VehicleParams`` (SI units)."""
+    """What the control law needs of ``auv_core.vehicle.VehicleParams`` (SI units)."""
 
     @property
     def L(self) -> float: ...  # vehicle length, m

@@ -3,8 +3,8 @@ parameter declaration from the cores' typed parameters, the lean spinner and the
 cycle.
 
 Every node (plant, waves, controller, recorder, replay) goes through this package between
-its pure core and DDS: messages -> :mod:`auv_io.cdr` / :mod:`auv_io.frames` -> core ->
-back. The cores never import it, except :mod:`auv_io.spec` (pure Python, no rclpy), where
+its pure core and DDS: messages -> :mod:`auv_bag.cdr` / :mod:`auv_core.frames` -> core ->
+back. The cores never import it, except :mod:`auv_core.spec` (pure Python, no rclpy), where
 their typed parameters are declared.
 
 Modules: ``contract`` (topics, types, QoS, direction), ``cdr`` (codecs), ``frames``

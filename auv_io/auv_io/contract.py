@@ -5,7 +5,7 @@ looking for "who publishes /auv/imu, of what type, with what QoS" reads :data:`C
 Every node lets a name be remapped with the usual ``--ros-args -r old:=new``.
 
 Frames: body topics are REP-103 (``base_link`` FLU, ``world`` ENU); the cores work in
-NED/FRD and convert only through :mod:`auv_io.frames`.
+NED/FRD and convert only through :mod:`auv_core.frames`.
 
 Optional topics (``Topic.optional``): the realistic vehicle's sensor topics ``/auv/dvl`` and
 ``/auv/depth`` are published only when the plant runs with realistic sensors; in the

@@ -1,7 +1,7 @@
 """Intra-process delivery between nodes composed in one process (rclcpp's counterpart:
 ``use_intra_process_comms`` in a component container).
 
-In the composed layout (``auv_sil.container``) the bench's nodes share one process and one
+In the composed layout (``auv_sil.graph.container``) the bench's nodes share one process and one
 spinner. Without this module every message still makes the round trip through DDS inside
 that process: a serialized publish that Fast DDS copies into each local reader's history,
 then one ``take`` per reader and an empty ``take`` per idle subscription at every poll.

@@ -1,7 +1,7 @@
 """ROS parameter declaration with descriptors, derived from the cores' typed parameters.
 
 :func:`declare_field` declares one ROS parameter from a core dataclass field
-(``auv_io.spec.param``): its default, range and unit go into the
+(``auv_core.spec.param``): its default, range and unit go into the
 ``ParameterDescriptor`` (``ros2 param describe`` shows them) and are checked here, so a bad
 value from YAML or ``-p`` raises :class:`ParamError` with the bench's one line
 ``<name> = <value>: allowed <range> (<unit>)``. Node-only parameters (timeouts, QoS
@@ -18,7 +18,7 @@ from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescri
 from rclpy.exceptions import InvalidParameterValueException, ParameterException
 from rclpy.node import Node
 
-from auv_io import spec as _spec
+from auv_core import spec as _spec
 from auv_io.errors import ParamError
 
 __all__ = ['declare', 'declare_field', 'declare_clock_source', 'parse_counts', 'parse_topic_types', 'ros_default']
@@ -101,7 +101,7 @@ def declare_field(node: Node, cls: type, field: str, *, name: str | None = None,
     """Declare ROS parameter ``name`` (default: the field's name) for field ``field`` of the
     core dataclass ``cls``, and return the value in the core's units and type.
 
-    - default, range and unit come from the field's :class:`auv_io.spec.Spec`; ``scale``
+    - default, range and unit come from the field's :class:`auv_core.spec.Spec`; ``scale``
       converts the core unit to the ROS one (e.g. ``180/pi`` with ``unit='deg'``);
     - Enum fields take their member names (``choices``);
     - an optional field (``None`` allowed) is 0 on the ROS side (ROS has no None).

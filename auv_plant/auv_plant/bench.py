@@ -15,8 +15,8 @@ import time
 
 import numpy as np
 
-from auv_plant.actuator import ActuatorMode, ActuatorParams
-from auv_plant.fins import FinParams
+from auv_core.actuator import ActuatorMode, ActuatorParams
+from auv_core.fins import FinParams
 from auv_plant.model import Plant, PlantParams
 
 

@@ -1,7 +1,7 @@
 """Realistic fin actuator: angle servo with first-order lag, rate limit, angle limit, and an
 encoder that quantises the reported fin angle.
 
-Pure numpy/Python, no rclpy. Beside ``auv_plant.actuator`` (the ``IDEAL``/``LIMITED``
+Pure numpy/Python, no rclpy. Beside ``auv_core.actuator`` (the ``IDEAL``/``LIMITED``
 rate-driven modes of the seed bench), not a change to it.
 
 Servo (per fin, MSS ``npsauv.m``: ``udot = (u_cmd - u) / T_actuator``, T = 0.1 s, with the
@@ -23,7 +23,7 @@ Commands (:meth:`FinServo.command_angle`, :meth:`FinServo.command_rate`):
   stops); the fin rate stays continuous (see :class:`FinServo`);
 - a non-finite entry (NaN, +inf, -inf) in either command HOLDS that fin's previous
   reference (the servo keeps its last valid set-point; for a rate command this is the
-  zero-rate reading of ``auv_plant.actuator.sanitize_rate_command``). Finite values of any
+  zero-rate reading of ``auv_core.actuator.sanitize_rate_command``). Finite values of any
   size (1e300) are clipped.
 
 Encoder (:class:`FinEncoder`): the reported angle is round(alpha / lsb) lsb,
@@ -40,9 +40,10 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from auv_io.spec import derived, param
-from auv_plant.actuator import ActuatorParams
-from auv_plant.params import PlantInputError, check_named_fields
+from auv_core.spec import derived, param
+from auv_core.actuator import ActuatorParams
+from auv_core.vehicle import check_named_fields
+from auv_plant.errors import PlantInputError, PlantParamError
 
 __all__ = [
     'FinEncoder',
@@ -77,7 +78,7 @@ class FinServoParams:
 
     def validate(self) -> FinServoParams:
         """Check every field; raise ``PlantParamError`` (one line) on the first bad one."""
-        check_named_fields(self)
+        check_named_fields(self, error=PlantParamError)
         return self
 
 
@@ -309,7 +310,7 @@ class FinEncoderParams:
 
     def validate(self) -> FinEncoderParams:
         """Check every field; raise ``PlantParamError`` (one line) on the first bad one."""
-        check_named_fields(self)
+        check_named_fields(self, error=PlantParamError)
         return self
 
     @property

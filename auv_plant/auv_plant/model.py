@@ -8,11 +8,11 @@ Model (conventions.md: NED earth frame, FRD body frame, origin at the centre of 
   with the matrices of ``VehicleParams.lateral_matrices`` / ``vertical_matrices`` and the
   exact hydrostatics (reading 13, [34], [41]) g_lat = [(W-B) cos(theta) sin(phi),
   -zG W cos(theta) sin(phi), 0], g_vert = [(W-B) cos(theta) cos(phi), -zG W sin(theta)];
-- [X Y Z K M N] = tau_wave + fin wrench (``auv_plant.fins``, [14]-[26]); X is ignored
+- [X Y Z K M N] = tau_wave + fin wrench (``auv_core.fins``, [14]-[26]); X is ignored
   because surge is held;
 - kinematics (Fossen 2011, eqs. 2.18 and 2.29): NED position rate = R_zyx(phi, theta, psi)
   @ [U0, v, w], Euler rates = T(phi, theta) @ [p, q, r];
-- fins: alpha_dot = omega, omega_dot from the actuator (``auv_plant.actuator``).
+- fins: alpha_dot = omega, omega_dot from the actuator (``auv_core.actuator``).
 
 State x (20,) = [eta (6): n, e, d (m), phi, theta, psi (rad); nu (6): u, v, w (m/s), p, q,
 r (rad/s); alpha (4) (rad); omega (4) (rad/s)]. Input u (10,) = [omegadot (4) (rad/s^2),
@@ -33,13 +33,14 @@ from dataclasses import dataclass, field
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from auv_io.spec import check_fields, param
+from auv_core.spec import check_fields, param
 from auv_plant import plant_jit
-from auv_plant.actuator import ActuatorMode, ActuatorParams, limited_substep
+from auv_core.actuator import ActuatorMode, ActuatorParams, limited_substep
 from auv_plant.fin_actuator import FinServo, FinServoParams
-from auv_plant.fins import FinParams, fin_wrench
-from auv_io.jit import COMPILED
-from auv_plant.params import PlantInputError, PlantParamError, VehicleParams, check_range
+from auv_core.fins import FinParams, fin_wrench
+from auv_core.jit import COMPILED
+from auv_core.vehicle import VehicleParams, check_range
+from auv_plant.errors import PlantInputError, PlantParamError
 
 __all__ = [
     'N_INPUT',

@@ -27,11 +27,11 @@ import math
 
 import numpy as np
 
-from .actuator import limited_substep as _limited_substep_py
+from auv_core.actuator import limited_substep as _limited_substep_py
 from .fin_actuator import _V_MAX
 from .fin_actuator import servo_advance as _servo_advance_py
 from .fin_actuator import servo_ramp_advance as _servo_ramp_advance_py
-from auv_io.jit import njit
+from auv_core.jit import njit
 
 __all__ = ['K_LEN', 'S_LEN', 'pack_constants', 'step', 'limited_substep', 'servo_advance',
            'servo_ramp_advance']

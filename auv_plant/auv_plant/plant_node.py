@@ -35,17 +35,18 @@ from rclpy.qos import QoSProfile
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import Imu, JointState
 
-from auv_plant.actuator import ActuatorParams
+from auv_core.actuator import ActuatorParams
 from auv_plant.fin_actuator import FinEncoderParams
-from auv_plant.fins import FinParams
+from auv_core.fins import FinParams
 from auv_plant.sensing import Sensing, SensingParams, SensorMode, sensing_fields
 from auv_plant.sensors import DepthParams, DvlParams, ImuParams, twist_covariance_flu
 from auv_waves.params import WaveError, WaveParams
 from auv_waves.sea import sea_from_params
-from auv_io.frames import frd_flu3, frd_flu6, ned_enu3, quaternion_enu_from_euler_ned
+from auv_core.frames import frd_flu3, frd_flu6, ned_enu3, quaternion_enu_from_euler_ned
 from auv_plant.model import Plant, PlantParams
-from auv_plant.params import InitialCondition, Lockstep, PlantError, VehicleParams, check_lockstep
-from auv_io import cdr
+from auv_core.errors import CoreError
+from auv_core.vehicle import InitialCondition, Lockstep, VehicleParams, check_lockstep
+from auv_bag import cdr
 from auv_io.contract import FIN_NAMES, QOS_LOCKSTEP, TOPICS
 from auv_io.errors import ParamError, StartupError
 from auv_io.lifecycle import run_node, stop_requested
@@ -67,7 +68,7 @@ class PlantNode:
         self.node = node
         d = lambda *a, **k: declare(node, *a, **k)  # noqa: E731
         deg = 180.0 / math.pi
-        # The plant's own numbers come from its cores' typed parameters (auv_io.spec);
+        # The plant's own numbers come from its cores' typed parameters (auv_core.spec);
         # only the node's run-time knobs (timeouts, what to wait for) are declared here.
         rate = declare_field(node, Lockstep, 'control_rate_hz')
         h = declare_field(node, PlantParams, 'h', name='plant_step_s')
@@ -109,7 +110,7 @@ class PlantNode:
             params = PlantParams(vehicle=VehicleParams(U0=speed), fins=FinParams(steady_lift=steady_lift),
                                  actuator=actuator, h=h).validate()
             sensing.validate(1.0 / rate)
-        except PlantError as err:
+        except CoreError as err:
             raise ParamError(str(err)) from err
         self.tc = 1.0 / rate
         self.tc_ns = int(round(1e9 / rate))
@@ -140,7 +141,7 @@ class PlantNode:
             self.enc_depth = cdr.pose_covariance_encoder('world')
         self._cmd: dict[int, tuple[float, ...]] = {}
         self._wrench: dict[int, list[float]] = {}
-        # Inputs are taken as serialized bytes and decoded with struct (auv_io.cdr): the
+        # Inputs are taken as serialized bytes and decoded with struct (auv_bag.cdr): the
         # typed path would build a whole Python message per take to read a stamp and 4 or 6
         # numbers.
         self.sub_cmd = node.create_subscription(FinRateCommand, self.topics['fins_cmd'], self._on_cmd, qos, raw=True)
@@ -151,7 +152,7 @@ class PlantNode:
         # DDS (a delivery and a take per step).
         self.clock = StampClock(node, 'stamps')
         self.spinner = LeanSpinner(node)
-        # Outputs are encoded into per-topic templates (auv_io.cdr), filled every step.
+        # Outputs are encoded into per-topic templates (auv_bag.cdr), filled every step.
         self.enc_odom = cdr.odometry_encoder('world', 'base_link')
         self.enc_imu = cdr.imu_encoder('base_link')
         self.enc_fins = cdr.joint_state_encoder(FIN_NAMES, 'base_link')

@@ -28,9 +28,10 @@ from typing import Any
 
 import numpy as np
 
-from auv_io.spec import param
+from auv_core.spec import param
 from auv_plant.fin_actuator import FinEncoder, FinEncoderParams
-from auv_plant.params import PlantParamError, check_named_fields
+from auv_core.vehicle import check_named_fields
+from auv_plant.errors import PlantParamError
 from auv_plant.sensors import (
     DepthParams,
     DepthSample,
@@ -68,7 +69,7 @@ class SensingParams:
         """Check every part; with ``tick`` (the control period Tc, s) also the timing:
         the IMU and the encoder at the control rate, no IMU latency (the controller steps
         on the IMU sample of t_k). Raises ``PlantParamError`` (one line)."""
-        check_named_fields(self)  # the mode; the parts below
+        check_named_fields(self, error=PlantParamError)  # the mode; the parts below
         for part in (self.imu, self.dvl, self.depth, self.encoder):
             part.validate()
         if tick is not None and self.mode is SensorMode.REALISTIC:

@@ -37,9 +37,10 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from auv_io.spec import Spec, check_value, format_value, param, spec_of
-from auv_io.frames import rotation_zyx
-from auv_plant.params import PlantInputError, PlantParamError, check_named_fields
+from auv_core.spec import Spec, check_value, format_value, param, spec_of
+from auv_core.frames import rotation_zyx
+from auv_core.vehicle import check_named_fields
+from auv_plant.errors import PlantInputError, PlantParamError
 
 __all__ = [
     'ADEV_PEAK_GM',
@@ -297,7 +298,7 @@ class ImuParams:
 
         The white part of the attitude error may be at most the attitude accuracy.
         """
-        check_named_fields(self)
+        check_named_fields(self, error=PlantParamError)
         most = min(self.roll_pitch_accuracy, self.heading_accuracy)
         check_value('ImuParams.attitude_white_std', self.attitude_white_std,
                     dataclasses.replace(spec_of(ImuParams, 'attitude_white_std'), high=most),
@@ -463,7 +464,7 @@ class DvlParams:
 
         ``min_altitude`` must be below ``max_altitude``.
         """
-        check_named_fields(self)
+        check_named_fields(self, error=PlantParamError)
         check_value('DvlParams.min_altitude', self.min_altitude,
                     dataclasses.replace(spec_of(DvlParams, 'min_altitude'), high=self.max_altitude,
                                         high_open=True),
@@ -564,7 +565,7 @@ class Dvl(_Sampler):
 
 
 def _rot_rows(phi: float, theta: float, psi: float) -> tuple[tuple[float, ...], ...]:
-    """Rows of R = Rz Ry Rx (body -> NED) as float tuples (same entries as auv_io.frames.rotation_zyx)."""
+    """Rows of R = Rz Ry Rx (body -> NED) as float tuples (same entries as auv_core.frames.rotation_zyx)."""
     cph, sph = math.cos(phi), math.sin(phi)
     cth, sth = math.cos(theta), math.sin(theta)
     cps, sps = math.cos(psi), math.sin(psi)
@@ -618,7 +619,7 @@ class DepthParams:
 
     def validate(self) -> DepthParams:
         """Check every field; raise ``PlantParamError`` (one line) on the first bad one."""
-        check_named_fields(self)
+        check_named_fields(self, error=PlantParamError)
         return self
 
     @property

@@ -10,39 +10,21 @@ and exits 2 (a run that starts and then fails is reported by its status, exit 1)
     ├── ScenarioError      a scenario field is missing, of the wrong type or out of range
     │   └── PresetError    a preset does not exist or its file is malformed
     ├── RunFailed          a graph run could not start or did not finish
-    ├── LiveError          a live-view option is out of range, or its server cannot start
     ├── ReportError        a bag cannot be reported on
     ├── ReplayError        a replay or playback cannot go on
-    └── BagError           the bag library (auv_sil.bag)
-        ├── NotABagError, BagTruncatedError, BagCorruptError, MissingTopicError
-        ├── TypeNameError, DefinitionNotFoundError, TypeResolutionError
-        └── BagWriteError
-            └── BagExistsError
+    └── LawError           a control law is unknown, does not load, or its parameters are not allowed
+
+The bag library's errors (:class:`auv_bag.BagError`) and the recorder's
+(:class:`auv_recorder.errors.RecorderError`, ``LiveError``) are their own packages'; the
+command line catches all three (:data:`USER_ERRORS`).
 
 ``ScenarioError`` is also a ``ValueError`` and ``RunFailed`` a ``RuntimeError``, as they
 were before this base existed.
 """
 from __future__ import annotations
 
-__all__ = [
-    'SilError',
-    'ScenarioError',
-    'PresetError',
-    'RunFailed',
-    'LiveError',
-    'ReportError',
-    'ReplayError',
-    'BagError',
-    'NotABagError',
-    'BagTruncatedError',
-    'BagCorruptError',
-    'MissingTopicError',
-    'BagWriteError',
-    'BagExistsError',
-    'TypeNameError',
-    'DefinitionNotFoundError',
-    'TypeResolutionError',
-]
+__all__ = ['SilError', 'ScenarioError', 'PresetError', 'RunFailed', 'ReportError', 'ReplayError',
+           'LawError', 'USER_ERRORS']
 
 
 class SilError(Exception):
@@ -65,10 +47,6 @@ class RunFailed(SilError, RuntimeError):
     """A run could not start or did not finish."""
 
 
-class LiveError(SilError, ValueError):
-    """A live-view option is out of range, or the live server cannot start."""
-
-
 class ReportError(SilError):
     """A bag cannot be reported on (names the bag and the problem)."""
 
@@ -77,42 +55,17 @@ class ReplayError(SilError):
     """A replay or playback cannot go on (names the bag and the problem)."""
 
 
-# ---------------------------------------------------------------------- the bag library
-class BagError(SilError):
-    """Base class of every error of the bag library (``auv_sil.bag``)."""
+class LawError(SilError, ValueError):
+    """A control law is not registered, its plug-in does not load, or its parameters are
+    not allowed (names the law and what is allowed)."""
 
 
-class NotABagError(BagError):
-    """The path is missing, not an MCAP file, or a directory that holds no bag."""
+def _user_errors() -> tuple[type[Exception], ...]:
+    from auv_bag.errors import BagError
+    from auv_recorder.errors import RecorderError
+
+    return (SilError, BagError, RecorderError)
 
 
-class BagTruncatedError(BagError):
-    """The file is MCAP but cut so short that not one record can be read."""
-
-
-class BagCorruptError(BagError):
-    """A complete record of the file cannot be decoded (bad compression, CRC, layout)."""
-
-
-class MissingTopicError(BagError):
-    """A topic that was asked for is not in the bag."""
-
-
-class BagWriteError(BagError):
-    """A write was refused: unknown topic, bad timestamp or data, closed writer, I/O."""
-
-
-class BagExistsError(BagWriteError):
-    """The output bag directory already exists and is not empty."""
-
-
-class TypeNameError(BagError):
-    """A ROS type name is not of the form ``pkg/msg/Type``."""
-
-
-class DefinitionNotFoundError(BagError):
-    """No ``.msg`` file for a type (or one of its dependencies) on any prefix."""
-
-
-class TypeResolutionError(BagError):
-    """A type name does not import as a ROS message class (``pkg.msg.Type``)."""
+#: What the command line reports as one ``ERROR:`` line and exit 2.
+USER_ERRORS: tuple[type[Exception], ...] = _user_errors()

@@ -44,7 +44,7 @@ from .params import (
     WaveParamError,
     WaveParams,
 )
-from auv_io.jit import COMPILED
+from auv_core.jit import COMPILED
 from .sea import LongCrestedSea, encounter_frequency, sea_from_params
 
 __all__ = ["HullWaveLoads", "WrenchParts"]

@@ -16,7 +16,7 @@ numpy's cos of al and of al - pi/2), the phase block of W is applied as a rank-r
 truncated at double-rounding level (``pack``), and the sums run in this kernel's fixed
 order instead of OpenBLAS's. ``tests/unit/test_compiled_cores.py`` bounds the
 difference (relative 1e-12 of the wrench's scale). The kernel itself is deterministic: the
-wave node (per step) and the engine's fused loop (``auv_sil.engine_jit``) call this very
+wave node (per step) and the engine's fused loop (``auv_sil.sim.engine_jit``) call this very
 function, so the graph and the engine stay bit-identical.
 
 Layout of the constants (built once by ``pack``):
@@ -51,7 +51,7 @@ import math
 
 import numpy as np
 
-from auv_io.jit import njit
+from auv_core.jit import njit
 
 __all__ = ['STATE_SIZE', 'pack', 'pack_blob', 'wrench_into', 'wrench_packed', 'wrench_packed_state']
 

@@ -14,8 +14,8 @@ import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 
-from auv_io.spec import check_fields, param, parse_enum
-from auv_io.spec import from_mapping as spec_from_mapping
+from auv_core.spec import check_fields, param, parse_enum
+from auv_core.spec import from_mapping as spec_from_mapping
 
 __all__ = [
     "G",
@@ -113,7 +113,7 @@ class DepthReference(enum.Enum):
 class WaveParams:
     """Sea state, hull and wave-load options (seed [4]-[13]).
 
-    Every field is declared with :func:`auv_io.spec.param`: default, unit, range and source
+    Every field is declared with :func:`auv_core.spec.param`: default, unit, range and source
     in one place; the wave node's ROS parameters, its shipped YAML and ``Scenario`` derive
     from them. The defaults are the seed paper's experiment (section 6), the bench's
     default configuration (the ``paper`` preset).

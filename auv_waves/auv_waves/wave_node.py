@@ -12,13 +12,13 @@ from collections.abc import Mapping
 
 import sys
 
-from auv_io.frames import frd_flu6, ned_enu3, quaternion_enu_to_euler_ned
-from auv_io import cdr
+from auv_core.frames import frd_flu6, ned_enu3, quaternion_enu_to_euler_ned
+from auv_bag import cdr
 from auv_io.contract import QOS_LOCKSTEP, TOPICS
 from auv_io.errors import ParamError
 from auv_io.lifecycle import run_node, stop_requested
 from auv_io.params import declare, declare_clock_source, declare_field, parse_counts
-from auv_io.timing import Lockstep
+from auv_core.timing import Lockstep
 from auv_io.spin import LeanSpinner, StampClock, wait_for_matches
 from auv_stab_msgs.msg import WaveElevation
 from geometry_msgs.msg import WrenchStamped
@@ -34,7 +34,7 @@ __all__ = ['WaveNode', 'declare_wave_params', 'main']
 
 
 #: ROS parameter name -> WaveParams field, for the fields the wave node exposes (defaults,
-#: units, ranges and sources are the fields' own, auv_io.spec).
+#: units, ranges and sources are the fields' own, auv_core.spec).
 WAVE_PARAMETERS = {
     'H13': 'H13', 'T1': 'T1', 'n_components': 'n_components', 'seed': 'seed',
     'encounter_deg': 'encounter_deg', 'speed': 'speed', 'heading_deg': 'heading_deg',
@@ -79,7 +79,7 @@ class WaveNode:
         self.motion = BackwardDifference(self.tc)
         self.pub_wrench = node.create_publisher(WrenchStamped, self.topics['wrench'], lockstep_qos)
         self.pub_elev = node.create_publisher(WaveElevation, self.topics['elevation'], lockstep_qos)
-        # Taken as serialized bytes and decoded with struct (auv_io.cdr); replies encoded
+        # Taken as serialized bytes and decoded with struct (auv_bag.cdr); replies encoded
         # into templates. Same numbers as the typed path, a fraction of its cost.
         self.sub_odom = node.create_subscription(Odometry, self.topics['odom'], self._on_odom, lockstep_qos, raw=True)
         self.clock = StampClock(node, declare_clock_source(node))

@@ -1,6 +1,6 @@
 # Waves node parameters: every parameter WaveNode declares, with its default.
 # Generated from the declarations (the numbers come from the cores' typed parameters,
-# auv_io.spec): tools/with-env.sh python -m auv_sil.node_config --write. Do not edit by hand;
+# auv_core.spec): tools/with-env.sh python -m auv_sil.graph.node_config --write. Do not edit by hand;
 # tests/unit/test_param_sources.py fails when this file and the node disagree.
 # Use: tools/ros2run auv_waves wave_node --ros-args --params-file auv_waves/config/waves.yaml
 

@@ -8,7 +8,7 @@ Configurations (combine with ``+``):
 - ``nobatch``: ``GraphOptions.recorder_batch_ms = 0`` (the recorder wakes per message);
 - ``measured``: scenario ``model_terms = measured`` (the controller does not read /auv/odom).
 
-The serialized-CDR takes and publishes (``auv_io.cdr``) are not switchable: the typed
+The serialized-CDR takes and publishes (``auv_bag.cdr``) are not switchable: the typed
 path they replaced is measured by the ``dds`` section of ``make bench`` and by the
 ``graph`` skeleton variant. Every run's roll and pitch record is compared with the first
 run of the same model terms (they must be bit-identical: none of these options changes a
@@ -39,8 +39,8 @@ SCENARIO = {'measured': {'model_terms': 'measured'}}
 
 
 def main() -> int:
-    import auv_sil.runner as runner
-    from auv_sil.bagdata import read_attitude
+    import auv_sil.graph.runner as runner
+    from auv_bag.series import read_attitude
     ap = argparse.ArgumentParser()
     ap.add_argument('configs', nargs='+')
     ap.add_argument('--rounds', type=int, default=3)

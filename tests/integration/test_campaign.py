@@ -17,11 +17,12 @@ import pytest
 from support.rostest_utils import wait_for
 
 import test_faults as tf
-from auv_sil import cli, engine
-from auv_sil.bag import BagReader
-from auv_sil.bagdata import read_attitude
-from auv_sil.experiment import paper_scenarios, run_experiment
-from auv_sil.scenario import Disturbance, Scenario
+from auv_sil import cli
+from auv_sil.sim import engine
+from auv_bag import BagReader
+from auv_bag.series import read_attitude
+from auv_sil.sweeps.experiment import paper_scenarios, run_experiment
+from auv_sil.sim.scenario import Disturbance, Scenario
 from support.procs import alive, children_of, processes_mentioning
 
 

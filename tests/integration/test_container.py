@@ -18,10 +18,10 @@ import pytest
 import yaml
 from support.rostest_utils import wait_for
 
-from auv_sil import engine
-from auv_sil.bag import BagReader
-from auv_sil.runner import GraphOptions, find_executable, node_parameters, run_graph
-from auv_sil.scenario import Scenario
+from auv_sil.sim import engine
+from auv_bag import BagReader
+from auv_sil.graph.runner import GraphOptions, find_executable, node_parameters, run_graph
+from auv_sil.sim.scenario import Scenario
 from support.procs import finish
 
 TOPICS = ['/clock', '/auv/imu', '/auv/odom', '/auv/fins/state', '/auv/fins/cmd', '/waves/wrench',

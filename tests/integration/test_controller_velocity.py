@@ -18,9 +18,9 @@ import signal
 
 from auv_controller.controller import IntegratedController
 from auv_controller.params import ControllerParams, ControlMode, Disturbance, ModelTerms
-from auv_plant.fins import FinParams
-from auv_io.frames import euler_ned_to_quaternion_enu, quaternion_enu_to_euler_ned
-from auv_plant.params import VehicleParams
+from auv_core.fins import FinParams
+from auv_core.frames import euler_ned_to_quaternion_enu, quaternion_enu_to_euler_ned
+from auv_core.vehicle import VehicleParams
 from auv_stab_msgs.msg import ControllerState
 from support.rostest_utils import wait_for
 
@@ -148,7 +148,7 @@ def test_full_terms_are_refused_below_200_hz_with_one_line():
     """FULL diverges at 100 Hz (the roll goes to NaN in-process), so it is refused there."""
     import pytest
     from auv_controller.params import ControllerParamError
-    from auv_sil.scenario import Scenario, ScenarioError
+    from auv_sil.sim.scenario import Scenario, ScenarioError
 
     ControllerParams(model_terms=ModelTerms.FULL, T=1.0 / 200.0).validate()
     ControllerParams(model_terms=ModelTerms.PAPER, T=0.01).validate()

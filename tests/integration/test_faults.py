@@ -22,11 +22,11 @@ import yaml
 from auv_stab_msgs.msg import ControllerState
 from support.rostest_utils import wait_for
 
-from auv_io.cdr import stamp_ns as cdr_stamp_ns
-from auv_sil.bag import BagReader
-from auv_sil.bagdata import read_attitude
-from auv_sil.runner import GraphOptions, run_graph
-from auv_sil.scenario import Scenario
+from auv_bag.cdr import stamp_ns as cdr_stamp_ns
+from auv_bag import BagReader
+from auv_bag.series import read_attitude
+from auv_sil.graph.runner import GraphOptions, run_graph
+from auv_sil.sim.scenario import Scenario
 from support.procs import alive, children_of, finish, processes_mentioning, start_node
 from support.sample_peer import CommandPeer, ImuInjector
 
@@ -480,7 +480,7 @@ def test_sigkill_of_sil_run_stops_every_node_and_the_bag_reads(tmp_path, layout)
 
 
 def test_bag_complete_needs_the_plant_done_every_topic_whole_and_nothing_missing():
-    from auv_sil.runner import _bag_complete
+    from auv_sil.graph.runner import _bag_complete
     whole = {'done': True, 'steps': 100, 'missing': 0, 'counts': {'/clock': 101, '/auv/imu': 101}}
     assert _bag_complete(whole) == 101
     for change in ({'done': False}, {'steps': None}, {'missing': 1}, {'missing': None}, {'counts': None},

@@ -1,6 +1,6 @@
 """The SIL node graph as real processes: topics, rates, stamps, bag, engine equality, determinism.
 
-Every run goes through ``auv_sil.runner.run_graph``: four node processes on a ROS domain the
+Every run goes through ``auv_sil.graph.runner.run_graph``: four node processes on a ROS domain the
 runner claims for the run, localhost-only discovery, a deadline on every wait (start-up,
 lockstep and shutdown timeouts of the runner and nodes).
 """
@@ -14,11 +14,11 @@ import pytest
 import yaml
 from mcap_ros2.reader import read_ros2_messages
 
-from auv_sil import engine
-from auv_sil.bag import BagReader
-from auv_sil.bagdata import read_attitude
-from auv_sil.runner import GraphOptions, run_graph
-from auv_sil.scenario import Scenario
+from auv_sil.sim import engine
+from auv_bag import BagReader
+from auv_bag.series import read_attitude
+from auv_sil.graph.runner import GraphOptions, run_graph
+from auv_sil.sim.scenario import Scenario
 
 TOPICS = ['/clock', '/auv/imu', '/auv/odom', '/auv/fins/state', '/auv/fins/cmd', '/waves/wrench',
           '/controller/state', '/waves/elevation']

@@ -14,9 +14,9 @@ import signal
 
 import numpy as np
 
-from auv_sil import engine
-from auv_sil.bag import BagReader
-from auv_sil.scenario import Scenario
+from auv_sil.sim import engine
+from auv_bag import BagReader
+from auv_sil.sim.scenario import Scenario
 from conftest import REPO
 from support.procs import finish, start_node
 

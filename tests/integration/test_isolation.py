@@ -20,8 +20,8 @@ from rclpy.serialization import deserialize_message
 from rosgraph_msgs.msg import Clock
 
 from auv_sil import cli
-from auv_sil.bag import BagReader
-from auv_sil.runner import graph_env
+from auv_bag import BagReader
+from auv_sil.graph.runner import graph_env
 from support.procs import children_of, environ_of
 
 TC_NS = 1_000_000

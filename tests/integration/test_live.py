@@ -2,7 +2,7 @@
 
 A real WebSocket client (``websockets``, ``tests/support/foxglove_client.py``) speaks the Foxglove
 protocol to the server during a short graph run, to the live node and to ``sil play
---live``; what it receives is decoded with the project's codec (``auv_io.cdr``) and
+--live``; what it receives is decoded with the project's codec (``auv_bag.cdr``) and
 compared with the bag at the same stamps. The bag of a run with ``--live`` and no client
 equals the bag of a run without it. Bad ports get one line and exit 2 before the graph
 starts.
@@ -21,13 +21,13 @@ import pytest
 import yaml
 from support.foxglove_client import FoxgloveClient
 
-from auv_io.cdr import decode_fin_rate, decode_imu, stamp_ns
+from auv_bag.cdr import decode_fin_rate, decode_imu, stamp_ns
 from auv_io.contract import CONTRACT, GRAPH_TOPICS, OPTIONAL_TOPICS, TOPIC_TYPES
-from auv_sil.bag import BagReader
-from auv_sil.live import LiveError, LiveServer, check_port_free
-from auv_sil.msgdefs import full_definition
-from auv_sil.runner import GraphOptions, find_executable, run_graph
-from auv_sil.scenario import Scenario
+from auv_bag import BagReader
+from auv_recorder.live import LiveError, LiveServer, check_port_free
+from auv_bag.msgdefs import full_definition
+from auv_sil.graph.runner import GraphOptions, find_executable, run_graph
+from auv_sil.sim.scenario import Scenario
 
 CONTRACT_TOPICS = [t.name for t in CONTRACT]  # what the recorder subscribes to and its live view advertises
 RUN_TOPICS = list(GRAPH_TOPICS)  # what the default (paper) run publishes: its bag's topics
@@ -77,7 +77,7 @@ def test_server_advertises_schemas_forwards_subscribed_topics_and_decimates():
             while server.subscribed_topics != {'/auv/imu'}:  # the subscribe op reached the server
                 assert time.monotonic() < deadline, 'the server never saw the subscription'
                 time.sleep(0.01)
-            from auv_io.cdr import clock_encoder, imu_encoder
+            from auv_bag.cdr import clock_encoder, imu_encoder
             imu, clock = imu_encoder(), clock_encoder()
             sent = []
             for k in range(10):

@@ -11,7 +11,7 @@ import time
 
 import pytest
 
-from auv_sil.runner import find_executable
+from auv_sil.graph.runner import find_executable
 
 REPO = pathlib.Path(__file__).resolve().parents[2]
 NODES = [

@@ -20,14 +20,14 @@ import time
 import numpy as np
 import pytest
 
-from auv_io import cdr
-from auv_io.frames import quaternion_enu_to_euler_ned
+from auv_bag import cdr
+from auv_core.frames import quaternion_enu_to_euler_ned
 from auv_plant.sensors import DvlParams, ImuParams
-from auv_sil import engine
-from auv_sil.bag import BagReader
-from auv_sil.bagdata import read_attitude
-from auv_sil.runner import GraphOptions, find_executable, run_graph
-from auv_sil.scenario import Scenario
+from auv_sil.sim import engine
+from auv_bag import BagReader
+from auv_bag.series import read_attitude
+from auv_sil.graph.runner import GraphOptions, find_executable, run_graph
+from auv_sil.sim.scenario import Scenario
 from support.procs import finish
 
 STEP_TOPICS = ['/clock', '/auv/imu', '/auv/odom', '/auv/fins/state', '/auv/fins/cmd', '/waves/wrench',

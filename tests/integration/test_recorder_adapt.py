@@ -11,7 +11,7 @@ import time
 
 import rclpy
 import yaml
-from auv_io import cdr
+from auv_bag import cdr
 from auv_io.contract import QOS_LOCKSTEP
 from auv_io.spin import ns_to_stamp
 from rclpy.qos import qos_profile_sensor_data
@@ -19,7 +19,7 @@ from support.rostest_utils import wait_for
 from geometry_msgs.msg import PoseWithCovarianceStamped, TwistWithCovarianceStamped
 from sensor_msgs.msg import Imu, JointState
 
-from auv_sil.bag import BagReader
+from auv_bag import BagReader
 from support.procs import finish, start_node
 
 N = 40

@@ -111,7 +111,7 @@ def test_use_bench_dds_profile_sets_it_once_and_leaves_a_users_file_alone(tmp_pa
 
 
 def test_the_runner_gives_its_nodes_the_profile(monkeypatch):
-    from auv_sil.runner import graph_env
+    from auv_sil.graph.runner import graph_env
     monkeypatch.delenv('FASTRTPS_DEFAULT_PROFILES_FILE', raising=False)
     monkeypatch.delenv('FASTDDS_DEFAULT_PROFILES_FILE', raising=False)
     assert graph_env(7, network=False)['FASTRTPS_DEFAULT_PROFILES_FILE'] == str(DDS_PROFILE)

@@ -1,4 +1,4 @@
-"""Tests of replay and playback (auv_sil.replay, wave_replay_node, ``sil replay``, ``sil play``).
+"""Tests of replay and playback (auv_sil.graph.replay, wave_replay_node, ``sil replay``, ``sil play``).
 
 Integration tests start real node processes: the graph through the runner (which claims a
 ROS domain of its own for each run), the replay node and the player on a domain claimed
@@ -30,11 +30,11 @@ import yaml
 from support.rostest_utils import wait_for
 
 from auv_sil import cli
-from auv_sil.bag import BagReader, BagWriter
-from auv_sil.replay import ELEVATION, WRENCH, cdr_stamp_ns, compare_topic
-from auv_sil.provenance import CUSTOM_DATA_KEY
-from auv_sil.runner import claim_domain, find_executable
-from auv_sil.scenario import Scenario
+from auv_bag import BagReader, BagWriter
+from auv_sil.graph.replay import ELEVATION, WRENCH, cdr_stamp_ns, compare_topic
+from auv_sil.analysis.provenance import CUSTOM_DATA_KEY
+from auv_sil.graph.runner import claim_domain, find_executable
+from auv_sil.sim.scenario import Scenario
 
 DURATION, TRANSIENT = 2.0, 0.5
 
@@ -82,18 +82,18 @@ def test_unchanged_controller_responds_identically(recorded_and_replayed):
         c = compare_topic(orig, rep, topic)
         assert c.identical, c
     # the fin commands are not trivially zero: the controller worked
-    from auv_sil.bagdata import read_series
+    from auv_bag.series import read_series
     rates = read_series(BagReader(orig), ['/auv/fins/cmd'])['/auv/fins/cmd'].fields['rate']
     assert rates.shape == (len(cmd_o), 4) and np.abs(rates).max() > 1e-3
 
 
 def test_report_of_a_real_bag(recorded_and_replayed, capsys):
-    """The report's numbers of a graph bag are the runner's (auv_sil.bagdata + stats), and
+    """The report's numbers of a graph bag are the runner's (auv_bag.series + stats), and
     the fast decoder equals rclpy's deserialisation on every topic the recorder writes."""
-    from auv_sil.bagdata import read_attitude
-    from auv_sil.bagdata import read_series
-    from auv_sil.report import build_report
-    from auv_sil.stats import run_stats
+    from auv_bag.series import read_attitude
+    from auv_bag.series import read_series
+    from auv_sil.analysis.report import build_report
+    from auv_sil.sim.stats import run_stats
 
     orig, rep = recorded_and_replayed
     att = read_attitude(orig)

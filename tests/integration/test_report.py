@@ -1,10 +1,10 @@
-"""Tests of the report (auv_sil.report and ``sil report``): numbers against analytic values.
+"""Tests of the report (auv_sil.analysis.report and ``sil report``): numbers against analytic values.
 
 - Bags written with known sinusoids (phi = A sin(w t), theta = B sin(w t), whole periods)
   give the analytic variance A^2/2 (rtol 1e-6), std, significant amplitude and efficiency.
 - The 95 % intervals cover the true variance (ratio) of long stationary AR(1)/AR(2)
   records in 95 % +- 2.5 % of 1000 seeded repetitions (3.6 binomial standard errors).
-- The series decoded with auv_io.cdr equal rclpy's deserialisation (the codec's pinned type
+- The series decoded with auv_bag.cdr equal rclpy's deserialisation (the codec's pinned type
   hashes are checked against the installed types in test_cdr.py).
 - Each bad bag (missing topic, truncated, cut before its first record, not MCAP, no bag)
   gets one ``ERROR:`` line and exit code 2.
@@ -23,13 +23,13 @@ import pytest
 from scipy.signal import lfilter
 
 from auv_sil import cli
-from auv_sil.bag import BagReader, BagWriter, NotABagError
-from auv_sil.bagdata import load_run, read_series
+from auv_bag import BagReader, BagWriter, NotABagError
+from auv_bag.series import load_run, read_series
 from auv_sil.errors import ReportError
-from auv_sil.provenance import CUSTOM_DATA_KEY, bag_scenario
-from auv_sil.report import build_report, write_report_csv
-from auv_sil.stats import ratio_ci, variance_ci
-from auv_sil.scenario import Scenario
+from auv_sil.analysis.provenance import CUSTOM_DATA_KEY, bag_scenario
+from auv_sil.analysis.report import build_report, write_report_csv
+from auv_sil.sim.stats import ratio_ci, variance_ci
+from auv_sil.sim.scenario import Scenario
 
 from support.sine_bags import AMPS, DEG, DT, DURATION, TRANSIENT, W, odometry, sine_scenario, write_sine_bag  # noqa: F401
 
@@ -91,8 +91,8 @@ def test_scenario_from_run_sidecar_and_results_csv(tmp_path):
     the campaign CSV (transient); efficiency pairs by condition and sea."""
     import yaml
 
-    from auv_sil.results import ResultRow, write_csv
-    from auv_sil.runner import GraphOptions, node_parameters
+    from auv_sil.analysis.results import ResultRow, write_csv
+    from auv_sil.graph.runner import GraphOptions, node_parameters
 
     rows = []
     for mode, (ra, pa) in (('off', AMPS['off']), ('integrated', AMPS['integrated'])):
@@ -158,7 +158,7 @@ def test_fast_decoder_equals_rclpy(sine_campaign):
 
 def test_unknown_type_hash_falls_back_to_rclpy(sine_campaign, monkeypatch):
     """A topic recorded with another type hash (a changed .msg) is decoded by rclpy: same arrays."""
-    from auv_io import cdr
+    from auv_bag import cdr
     bag = next(p for p in sine_campaign.iterdir() if p.name.endswith('integrated_ff_s1'))
     topics = ['/auv/odom', '/auv/fins/state', '/controller/state']
     fast = read_series(BagReader(bag), topics)

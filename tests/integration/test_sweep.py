@@ -18,11 +18,11 @@ import time
 import pytest
 import yaml
 
-from auv_sil import engine
+from auv_sil.sim import engine
 from auv_sil.cli import main as sil_main
-from auv_sil.scenario import Scenario
-from auv_sil.sweep import RunLog, connect, read_rows, run_columns, run_sweep
-from auv_sil.sweep_spec import SpecError, load_spec_data, parse_spec, plan, run_id
+from auv_sil.sim.scenario import Scenario
+from auv_sil.sweeps.sweep import RunLog, connect, read_rows, run_columns, run_sweep
+from auv_sil.sweeps.spec import SpecError, load_spec_data, parse_spec, plan, run_id
 
 REPO = pathlib.Path(__file__).resolve().parents[2]
 SHORT = {'duration_s': 2.0, 'transient_s': 0.5, 'control_rate_hz': 200.0}
@@ -350,8 +350,8 @@ def test_ctrl_c_keeps_the_finished_rows_and_a_rerun_completes_the_sweep(tmp_path
 
 
 def test_plots_of_an_envelope(client, tmp_path):
-    from auv_sil.plots import png_size
-    from auv_sil.sweep_plots import make_plots
+    from auv_sil.analysis.plots import png_size
+    from auv_sil.sweeps.plots import make_plots
 
     spec = {'base': SHORT, 'grid': {'H13': [0.5, 1.5], 'encounter_deg': [0.0, 90.0, 180.0],
                                     'mode': ['off', 'integrated']}, 'seeds': 2}

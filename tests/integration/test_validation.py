@@ -29,7 +29,7 @@ from support.procs import Finished, finish, node_argv
 ROW_TIMEOUT_S = 30.0  # one row's process, from its start
 
 # (id, extra sil-run arguments, parameter, "<name> = <value>:" as printed, what is allowed as printed):
-# every line is the bench's one style "<name> = <value>: allowed <range> (<unit>)" (auv_io.spec)
+# every line is the bench's one style "<name> = <value>: allowed <range> (<unit>)" (auv_core.spec)
 SCENARIO_ROWS = [
     ('H13_zero', ['--set', 'H13=0'], 'H13', 'H13 = 0:', 'allowed 0 < H13 <= 20 (m)'),
     ('H13_negative', ['--set', 'H13=-1'], 'H13', 'H13 = -1:', 'allowed 0 < H13 <= 20 (m)'),

@@ -11,7 +11,7 @@ import sys
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from auv_sil.runner import find_executable
+from auv_sil.graph.runner import find_executable
 
 
 def children_of(pid: int) -> dict[int, str]:

@@ -19,7 +19,7 @@ import time
 from collections.abc import Callable, Sequence
 
 import rclpy
-from auv_io.frames import euler_ned_to_quaternion_enu
+from auv_core.frames import euler_ned_to_quaternion_enu
 from auv_io.contract import FIN_NAMES, QOS_LOCKSTEP, TOPICS
 from auv_io.spin import ns_to_stamp, stamp_to_ns
 from auv_stab_msgs.msg import ControllerState, FinRateCommand

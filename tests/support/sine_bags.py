@@ -6,9 +6,9 @@ import json
 import math
 import pathlib
 
-from auv_sil.bag import BagWriter
-from auv_sil.provenance import CUSTOM_DATA_KEY
-from auv_sil.scenario import Scenario
+from auv_bag import BagWriter
+from auv_sil.analysis.provenance import CUSTOM_DATA_KEY
+from auv_sil.sim.scenario import Scenario
 
 DEG = 180.0 / math.pi
 DT = 0.01  # s, sample period of the synthetic bags
@@ -19,7 +19,7 @@ DURATION = 8.99  # s: the window 1.00 .. 8.99 s is exactly 4 periods (800 sample
 # ---------------------------------------------------------------------- synthetic bags
 def odometry(t: float, phi: float, theta: float):
     """nav_msgs/Odometry at sim time t with the NED/FRD attitude (phi, theta, psi = 0)."""
-    from auv_io.frames import euler_ned_to_quaternion_enu
+    from auv_core.frames import euler_ned_to_quaternion_enu
     from nav_msgs.msg import Odometry
 
     m = Odometry()

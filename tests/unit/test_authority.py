@@ -1,13 +1,13 @@
-"""The fin-authority bound and the moments the fins must cancel (auv_sil.authority)."""
+"""The fin-authority bound and the moments the fins must cancel (auv_sil.analysis.authority)."""
 from __future__ import annotations
 
 import numpy as np
 import pytest
 
-from auv_plant.fin_lift import FinLiftParams, fin_authority
-from auv_sil.authority import authority_row, format_authority
-from auv_sil.engine import run
-from auv_sil.scenario import Scenario, core_params
+from auv_core.fin_lift import FinLiftParams, fin_authority
+from auv_sil.analysis.authority import authority_row, format_authority
+from auv_sil.sim.engine import run
+from auv_sil.sim.scenario import Scenario, core_params
 
 
 def test_moments_to_cancel_equal_the_roll_and_pitch_equations_left_side() -> None:

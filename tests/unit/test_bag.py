@@ -1,4 +1,4 @@
-"""Tests of the rosbag2-compatible MCAP bag library (auv_sil.bag).
+"""Tests of the rosbag2-compatible MCAP bag library (auv_bag).
 
 Every roundtrip writes real ROS messages (rclpy classes, rclpy serialisation), reads them
 back with auv_sil's reader and with mcap_ros2, and compares every field, topic, log time,
@@ -33,8 +33,7 @@ with warnings.catch_warnings():
     warnings.simplefilter("ignore", DeprecationWarning)
     from mcap_ros2.reader import read_ros2_messages
 
-from auv_sil.bag import (
-    BAGFILE_INFORMATION_VERSION,
+from auv_bag import (
     BagError,
     BagExistsError,
     BagReader,
@@ -43,21 +42,23 @@ from auv_sil.bag import (
     BagWriter,
     Compression,
     DefinitionNotFoundError,
-    Durability,
-    History,
     MissingTopicError,
     NotABagError,
     QosProfile,
-    Reliability,
-    full_definition,
-    message_definition,
-    offered_qos_yaml,
-    parse_offered_qos_yaml,
     read_bag,
     recover,
 )
+from auv_bag.metadata import (
+    BAGFILE_INFORMATION_VERSION,
+    Durability,
+    History,
+    Reliability,
+    offered_qos_yaml,
+    parse_offered_qos_yaml,
+)
+from auv_bag.msgdefs import full_definition, message_definition
 
-from auv_sil import msgdefs
+from auv_bag import msgdefs
 
 rclpy_serialization = pytest.importorskip("rclpy.serialization")
 from builtin_interfaces.msg import Time  # noqa: E402
@@ -498,7 +499,7 @@ def test_killed_recorder_leaves_consistent_bag(tmp_path: Path) -> None:
     script = textwrap.dedent(
         f"""
         import itertools
-        from auv_sil.bag import BagWriter
+        from auv_bag import BagWriter
         writer = BagWriter({str(bag)!r}, chunk_size=4096, metadata_interval_s=0.0)
         writer.add_topic("/clock", "rosgraph_msgs/msg/Clock")
         writer.add_topic("/auv/imu", "sensor_msgs/msg/Imu")

@@ -1,4 +1,4 @@
-"""auv_io.cdr against rclpy's own serialization: every encoder read back by rclpy equal
+"""auv_bag.cdr against rclpy's own serialization: every encoder read back by rclpy equal
 to the typed message (and of the same size), every decoder bit for bit, on random values (a second implementation of the same layout)."""
 from __future__ import annotations
 
@@ -7,7 +7,7 @@ import random
 import pytest
 
 rclpy_ser = pytest.importorskip('rclpy.serialization')
-from auv_io import cdr  # noqa: E402
+from auv_bag import cdr  # noqa: E402
 from auv_stab_msgs.msg import ControllerState, FinRateCommand, WaveElevation  # noqa: E402
 from geometry_msgs.msg import PoseWithCovarianceStamped, TwistWithCovarianceStamped, WrenchStamped  # noqa: E402
 from nav_msgs.msg import Odometry  # noqa: E402
@@ -292,8 +292,8 @@ def test_covariance_encoder_templates_start_as_a_default_message():
 
 def test_type_hashes_are_the_installed_types():
     """The layouts are those of these type versions; if a .msg changes, its hash does, and
-    the report decodes that topic with rclpy instead (auv_sil.bagdata)."""
-    from auv_sil.msgdefs import type_description_hash
+    the report decodes that topic with rclpy instead (auv_bag.series)."""
+    from auv_bag.msgdefs import type_description_hash
     assert len(cdr.TYPE_HASHES) == 10
     for type_name, pinned in cdr.TYPE_HASHES.items():
         assert type_description_hash(type_name) == pinned, type_name

@@ -36,13 +36,13 @@ import pytest
 from auv_controller.controller import IntegratedController
 from auv_controller.params import ControllerInputError, ControlMode, ModelTerms
 from auv_plant import fin_actuator, plant_jit
-from auv_plant.actuator import ActuatorMode, ActuatorParams
-from auv_io.frames import roll_pitch_via_rep103
-from auv_plant.fins import FinParams
+from auv_core.actuator import ActuatorMode, ActuatorParams
+from auv_core.frames import roll_pitch_via_rep103
+from auv_core.fins import FinParams
 from auv_plant.model import Plant
-from auv_plant.params import PlantInputError
-from auv_sil import engine
-from auv_sil.scenario import DepthReference, Scenario, core_params
+from auv_plant.errors import PlantInputError
+from auv_sil.sim import engine
+from auv_sil.sim.scenario import DepthReference, Scenario, core_params
 from auv_waves import loads_jit
 from auv_waves.loads import HullWaveLoads
 from auv_waves.params import PhaseReference, WaveInputError
@@ -256,7 +256,7 @@ def test_controller_step_is_bit_identical_to_the_plain_float_reference(mode, ter
 
 
 def test_compiled_imu_round_trip_is_bit_identical():
-    from auv_sil.engine_jit import roll_pitch
+    from auv_sil.sim.engine_jit import roll_pitch
     rng = np.random.default_rng(RNG_SEED + 2)
     angles = np.concatenate([rng.normal(size=(2000, 3)) * 0.2,
                              rng.uniform(-math.pi, math.pi, size=(2000, 3)),
@@ -457,7 +457,7 @@ def test_compiled_engine_stays_close_to_the_reference_engine():
 
 def test_reference_switch_environment_variable():
     code = ('from auv_plant.model import Plant; from auv_waves.loads import HullWaveLoads; '
-            'from auv_io import jit; print(jit.COMPILED, Plant().compiled)')
+            'from auv_core import jit; print(jit.COMPILED, Plant().compiled)')
     env = dict(os.environ, AUV_SIL_CORES='reference')
     out = subprocess.run([sys.executable, '-c', code], env=env, capture_output=True, text=True,
                          check=True).stdout.split()

@@ -1,7 +1,7 @@
 """The topic contract and what iterates it: the rows and their order, the optional sensor
 topics, a codec for every type, the README and docs/graph.md topic tables; bags with and
-without the optional topics through ``auv_sil.bagdata.load_run`` and the live view's bag
-server (``auv_sil.live.serve_bag``). No process, no DDS."""
+without the optional topics through ``auv_bag.series.load_run`` and the live view's bag
+server (``auv_recorder.live.serve_bag``). No process, no DDS."""
 from __future__ import annotations
 
 import math
@@ -12,14 +12,14 @@ import numpy as np
 import pytest
 
 pytest.importorskip('rclpy.serialization')
-from auv_io import cdr  # noqa: E402
+from auv_bag import cdr  # noqa: E402
 from auv_io.contract import CONTRACT, GRAPH_TOPICS, OPTIONAL_TOPICS, TOPIC_TYPES, TOPICS, topic  # noqa: E402
 
-from auv_sil import bagdata  # noqa: E402
-from auv_sil.bag import BagReader, BagWriter  # noqa: E402
-from auv_sil.errors import LiveError  # noqa: E402
-from auv_sil.live import serve_bag  # noqa: E402
-from auv_sil.msgdefs import message_definition  # noqa: E402
+from auv_bag import series as bagdata  # noqa: E402
+from auv_bag import BagReader, BagWriter  # noqa: E402
+from auv_recorder.errors import LiveError  # noqa: E402
+from auv_sil.graph.replay import serve_bag  # noqa: E402
+from auv_bag.msgdefs import message_definition  # noqa: E402
 
 REPO = pathlib.Path(__file__).resolve().parents[2]
 PAPER_TOPICS = ('/clock', '/auv/imu', '/auv/odom', '/auv/fins/state', '/auv/fins/cmd', '/waves/wrench',

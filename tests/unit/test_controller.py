@@ -39,10 +39,10 @@ from auv_controller.smc import (
     signed_power,
     sliding_surface,
 )
-from auv_plant.actuator import ActuatorMode, ActuatorParams
-from auv_plant.fins import FinParams, fin_force, fin_wrench
+from auv_core.actuator import ActuatorMode, ActuatorParams
+from auv_core.fins import FinParams, fin_force, fin_wrench
 from auv_plant.model import Plant, PlantParams
-from auv_plant.params import VehicleParams
+from auv_core.vehicle import VehicleParams
 from support.core_defaults import measured_controller_params
 
 T = 1e-3  # control period (s)
@@ -140,7 +140,7 @@ def run_closed_loop(
 
 
 def test_model_fin_moments_match_auv_plant_fin_wrench() -> None:
-    """The test model's fin moments are auv_plant.fins.fin_wrench's (second implementation)."""
+    """The test model's fin moments are auv_core.fins.fin_wrench's (second implementation)."""
     model = RollPitchModel()
     model.alpha = [0.3, -0.2, 0.3, -0.2]
     model.omega = [1.5, -0.7, 1.5, -0.7]

@@ -27,10 +27,10 @@ import dataclasses
 
 import pytest
 
-from auv_sil import engine
-from auv_sil.experiment import paper_scenarios, run_experiment
-from auv_sil.results import format_tables
-from auv_sil.scenario import DepthReference, Disturbance, ModelTerms, Scenario, core_params
+from auv_sil.sim import engine
+from auv_sil.sweeps.experiment import paper_scenarios, run_experiment
+from auv_sil.analysis.results import format_tables
+from auv_sil.sim.scenario import DepthReference, Disturbance, ModelTerms, Scenario, core_params
 
 BASE = Scenario.from_mapping({'duration_s': 30.0, 'transient_s': 10.0, 'seed': 1})
 CONDITIONS = [(d, g) for d in (5.0, 10.0) for g in (45.0, 90.0, 135.0)]

@@ -16,7 +16,7 @@ from auv_plant.fin_actuator import (
     lag_step_response,
     servo_advance,
 )
-from auv_plant.params import PlantInputError, PlantParamError
+from auv_plant.errors import PlantInputError, PlantParamError
 
 DEG = math.pi / 180.0
 P = FinServoParams()

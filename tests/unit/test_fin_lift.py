@@ -1,4 +1,4 @@
-"""Steady fin lift at speed and the fin-authority bound (auv_plant.fin_lift)."""
+"""Steady fin lift at speed and the fin-authority bound (auv_core.fin_lift)."""
 from __future__ import annotations
 
 import dataclasses
@@ -9,9 +9,9 @@ import numpy as np
 import pytest
 from scipy.optimize import linprog
 
-from auv_plant.fin_lift import FinLiftParams, fin_authority, lift_forces, lift_wrench
-from auv_plant.fins import FinParams, fin_wrench
-from auv_plant.params import PlantParamError
+from auv_core.fin_lift import FinLiftParams, fin_authority, lift_forces, lift_wrench
+from auv_core.fins import FinParams, fin_wrench
+from auv_core.errors import CoreParamError
 
 DEG = math.pi / 180.0
 U0 = 1.832
@@ -130,8 +130,8 @@ def test_authority_numbers_and_speed_scaling() -> None:
     ({'law': 'cubic'}, "FinLiftParams.law = 'cubic': allowed sincos, linear"),
 ])
 def test_bad_parameter_one_line(kwargs, message) -> None:
-    with pytest.raises(PlantParamError) as err:
+    with pytest.raises(CoreParamError) as err:
         dataclasses.replace(FinLiftParams(), **kwargs).validate()
     assert str(err.value) == message
-    with pytest.raises(PlantParamError, match=r'^angle_max = 1'):
+    with pytest.raises(CoreParamError, match=r'^angle_max = 1'):
         fin_authority(FinLiftParams(), U0, 1.0)

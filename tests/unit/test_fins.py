@@ -1,4 +1,4 @@
-"""Fin force model [14]-[26] (auv_plant.fins) and the fin actuator (auv_plant.actuator)."""
+"""Fin force model [14]-[26] (auv_core.fins) and the fin actuator (auv_core.actuator)."""
 from __future__ import annotations
 
 import dataclasses
@@ -7,16 +7,16 @@ import math
 import numpy as np
 import pytest
 
-from auv_plant.actuator import (
+from auv_core.actuator import (
     ActuatorMode,
     ActuatorParams,
     ideal_acceleration,
     limited_substep,
     sanitize_rate_command,
 )
-from auv_plant.fins import FinParams, fin_force, fin_wrench
+from auv_core.fins import FinParams, fin_force, fin_wrench
 from auv_plant.model import Plant, PlantParams
-from auv_plant.params import PlantInputError, PlantParamError
+from auv_core.errors import CoreInputError, CoreParamError
 
 FINS = FinParams()
 
@@ -101,11 +101,11 @@ def test_steady_lift_option() -> None:
 
 
 def test_fin_params_validate_one_line() -> None:
-    with pytest.raises(PlantParamError) as err:
+    with pytest.raises(CoreParamError) as err:
         dataclasses.replace(FINS, span=-1.0).validate()
     msg = str(err.value)
     assert 'FinParams.span' in msg and '-1' in msg and 'allowed' in msg and '\n' not in msg
-    with pytest.raises(PlantParamError, match='shaft_offset'):
+    with pytest.raises(CoreParamError, match='shaft_offset'):
         dataclasses.replace(FINS, shaft_offset=0.3).validate()  # beyond half-chord
     FINS.validate()
 
@@ -217,22 +217,22 @@ def test_limited_substep_braking_profile() -> None:
 
 
 def test_actuator_params_validate_one_line() -> None:
-    with pytest.raises(PlantParamError) as err:
+    with pytest.raises(CoreParamError) as err:
         ActuatorParams(rate_max=-1.0).validate()
     msg = str(err.value)
     assert msg.startswith('rate_max = -1: allowed') and '-1' in msg and '\n' not in msg
-    with pytest.raises(PlantParamError, match='angle_max'):
+    with pytest.raises(CoreParamError, match='angle_max'):
         ActuatorParams(angle_max=math.nan).validate()
-    with pytest.raises(PlantParamError, match='mode'):
+    with pytest.raises(CoreParamError, match='mode'):
         ActuatorParams(mode='ideal').validate()  # type: ignore[arg-type]
     ActuatorParams().validate()
 
 
 def test_control_period_must_be_a_whole_multiple_of_h() -> None:
     plant = _plant(ActuatorMode.LIMITED)
-    with pytest.raises(PlantInputError, match='whole multiple'):
+    with pytest.raises(CoreInputError, match='whole multiple'):
         plant.step(np.zeros(4), np.zeros(6), 1.5e-3)
-    with pytest.raises(PlantInputError):
+    with pytest.raises(CoreInputError):
         plant.step(np.zeros(4), np.zeros(6), 0.0)
-    with pytest.raises(PlantInputError, match='tau_wave'):
+    with pytest.raises(CoreInputError, match='tau_wave'):
         plant.step(np.zeros(4), [0, math.nan, 0, 0, 0, 0])

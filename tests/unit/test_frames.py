@@ -1,4 +1,4 @@
-"""auv_io.frames: NED/FRD (cores) <-> ENU/FLU (REP-103 topics)."""
+"""auv_core.frames: NED/FRD (cores) <-> ENU/FLU (REP-103 topics)."""
 from __future__ import annotations
 
 import math
@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from auv_io.frames import (
+from auv_core.frames import (
     enu_to_ned,
     euler_ned_to_quaternion_enu,
     euler_zyx_to_quaternion,
@@ -23,7 +23,7 @@ from auv_io.frames import (
     rotation_zyx,
 )
 
-from auv_io import frames
+from auv_core import frames
 
 T_ENU_NED = np.array([[0.0, 1.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0]])
 T_FRD_FLU = np.diag([1.0, -1.0, -1.0])
@@ -120,7 +120,7 @@ def test_fused_roll_pitch_equals_the_quaternion_round_trip_bit_for_bit():
     """The engine's fused attitude read-back is the nodes' two-call path, to the last bit."""
     import random
 
-    from auv_io.frames import (quaternion_enu_from_euler_ned, quaternion_enu_to_euler_ned,
+    from auv_core.frames import (quaternion_enu_from_euler_ned, quaternion_enu_to_euler_ned,
                                   roll_pitch_via_rep103)
     rng = random.Random(3)
     cases = [(0.0, 0.0, 0.0), (0.1, -0.2, 3.1), (-1.0, 1.2, -3.14159), (0.3, 1.5707963, 0.0)]
@@ -132,7 +132,7 @@ def test_fused_roll_pitch_equals_the_quaternion_round_trip_bit_for_bit():
 
 def test_float_edge_maps_equal_the_numpy_maps() -> None:
     """The nodes' plain-float maps (frd_flu3/6, ned_enu3) are the numpy maps, bit for bit."""
-    from auv_io.frames import frd_flu3, frd_flu6, frd_to_flu, frd_to_flu_wrench, ned_enu3, ned_to_enu
+    from auv_core.frames import frd_flu3, frd_flu6, frd_to_flu, frd_to_flu_wrench, ned_enu3, ned_to_enu
 
     rng = np.random.default_rng(5)
     for _ in range(50):
@@ -149,7 +149,7 @@ def test_array_roll_pitch_equals_the_per_sample_read_back():
     per-sample ``quaternion_enu_to_euler_ned``: within 2 ulp of pi (numpy's atan2 and asin
     may differ from libm's in the last bit), on unnormalised quaternions of every attitude
     and the gimbal edge."""
-    from auv_io.frames import quaternion_enu_to_euler_ned, roll_pitch_ned_from_quaternions_enu
+    from auv_core.frames import quaternion_enu_to_euler_ned, roll_pitch_ned_from_quaternions_enu
 
     rng = np.random.default_rng(5)
     q = rng.normal(size=(20000, 4)) * rng.uniform(0.5, 2.0, size=(20000, 1))

@@ -22,8 +22,8 @@ from types import SimpleNamespace
 import pytest
 
 from auv_io.contract import CONTRACT, FIN_NAMES, TOPIC_TYPES
-from auv_io.frames import frd_to_flu_wrench, quaternion_enu_from_euler_ned
-from auv_sil.msgdefs import SEPARATOR, full_definition
+from auv_core.frames import frd_to_flu_wrench, quaternion_enu_from_euler_ned
+from auv_bag.msgdefs import SEPARATOR, full_definition
 
 LAYOUT = pathlib.Path(__file__).resolve().parents[2] / 'auv_sil' / 'layouts' / 'auv_stabilisation.json'
 PRIMITIVES = {'bool', 'byte', 'char', 'float32', 'float64', 'int8', 'uint8', 'int16', 'uint16', 'int32', 'uint32',

@@ -9,10 +9,10 @@ import pytest
 
 from auv_controller.observer_smc import EsoAxis, ObserverSmcController, ObserverSmcParams
 from auv_controller.params import ControllerParams, ControlLaw, ControlMode
-from auv_plant.actuator import ActuatorParams
-from auv_plant.params import VehicleParams
-from auv_sil import engine
-from auv_sil.scenario import Scenario
+from auv_core.actuator import ActuatorParams
+from auv_core.vehicle import VehicleParams
+from auv_sil.sim import engine
+from auv_sil.sim.scenario import Scenario
 
 T = 0.01
 VP = VehicleParams()

@@ -1,4 +1,4 @@
-"""One place for every number: the cores' typed parameters (auv_io.spec) are the source, and
+"""One place for every number: the cores' typed parameters (auv_core.spec) are the source, and
 everything else agrees with them. Each test here fails on any disagreement (the closing note
 of issue 13 says how each was shown to fail on a broken copy)."""
 from __future__ import annotations
@@ -16,11 +16,11 @@ import yaml
 from conftest import next_domain_id
 
 from auv_controller.params import ControllerParams
-from auv_io.spec import default_of, spec_of, specs
-from auv_plant.actuator import ActuatorParams
+from auv_core.spec import default_of, spec_of, specs
+from auv_core.actuator import ActuatorParams
 from auv_plant.model import PlantParams
-from auv_plant.params import InitialCondition, Lockstep, VehicleParams
-from auv_sil.scenario import Scenario, core_params
+from auv_core.vehicle import InitialCondition, Lockstep, VehicleParams
+from auv_sil.sim.scenario import Scenario, core_params
 from auv_waves.params import WaveParams
 
 REPO = pathlib.Path(__file__).resolve().parents[2]
@@ -33,7 +33,7 @@ def _node_env() -> dict[str, str]:
 @pytest.fixture(scope='module')
 def declared() -> dict[str, dict[str, object]]:
     """What the plant, wave and controller nodes declare with no overrides (a subprocess)."""
-    res = subprocess.run([sys.executable, '-m', 'auv_sil.node_config', '--dump'], env=_node_env(),
+    res = subprocess.run([sys.executable, '-m', 'auv_sil.graph.node_config', '--dump'], env=_node_env(),
                          capture_output=True, text=True, timeout=120)
     assert res.returncode == 0, res.stderr
     return json.loads(res.stdout.strip().splitlines()[-1])
@@ -78,9 +78,9 @@ def test_every_spec_has_a_meaning_and_a_unit_where_numeric() -> None:
 
 
 def test_shipped_node_yaml_files_are_what_the_nodes_declare() -> None:
-    res = subprocess.run([sys.executable, '-m', 'auv_sil.node_config', '--check', '--repo', str(REPO)],
+    res = subprocess.run([sys.executable, '-m', 'auv_sil.graph.node_config', '--check', '--repo', str(REPO)],
                          env=_node_env(), capture_output=True, text=True, timeout=120)
-    assert res.returncode == 0, f'{res.stdout}{res.stderr} (regenerate: python -m auv_sil.node_config --write)'
+    assert res.returncode == 0, f'{res.stdout}{res.stderr} (regenerate: python -m auv_sil.graph.node_config --write)'
 
 
 def test_shipped_scenario_yaml_is_the_default_scenario() -> None:
@@ -97,7 +97,7 @@ _RUN_ONLY = {'duration_s', 'startup_timeout_s', 'required_subscribers', 'clock_s
 def test_sil_run_gives_each_node_its_declared_defaults_for_the_default_scenario(declared) -> None:
     """The default scenario through the runner sets every node parameter to the value the
     node declares by itself: a graph started by hand from the shipped files is that graph."""
-    from auv_sil.runner import GraphOptions, node_parameters
+    from auv_sil.graph.runner import GraphOptions, node_parameters
 
     params = node_parameters(Scenario(), bag_dir=pathlib.Path('unused'), options=GraphOptions())
     compared = 0
@@ -116,8 +116,8 @@ def test_sil_run_gives_each_node_its_declared_defaults_for_the_default_scenario(
 
 
 def test_the_parameter_page_is_the_specs() -> None:
-    from auv_sil.param_table import render
+    from auv_sil.analysis.param_table import render
 
     page = (REPO / 'docs/parameters.md').read_text()
-    assert page == render(), 'docs/parameters.md is stale: tools/with-env.sh python -m auv_sil.param_table --write'
+    assert page == render(), 'docs/parameters.md is stale: tools/with-env.sh python -m auv_sil.analysis.param_table --write'
     assert '| `H13` | 1 | m | 0 < x <= 20 |' in page

@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from auv_plant.actuator import ActuatorMode, ActuatorParams, limited_substep
-from auv_plant.fins import FinParams, fin_wrench
+from auv_core.actuator import ActuatorMode, ActuatorParams, limited_substep
+from auv_core.fins import FinParams, fin_wrench
 from auv_plant.model import (
     Plant,
     PlantParams,
@@ -19,7 +19,8 @@ from auv_plant.model import (
     linearised_vertical,
     rk4_step,
 )
-from auv_plant.params import PlantParamError, VehicleParams
+from auv_core.errors import CoreParamError
+from auv_core.vehicle import VehicleParams
 
 VP = VehicleParams()
 IDEAL = ActuatorParams(mode=ActuatorMode.IDEAL)
@@ -69,13 +70,13 @@ def test_magnitudes_match_reference_check() -> None:
 
 def test_vehicle_params_validate_one_line() -> None:
     VP.validate()
-    with pytest.raises(PlantParamError) as err:
+    with pytest.raises(CoreParamError) as err:
         dataclasses.replace(VP, Ix=-5.0).validate()
     msg = str(err.value)
     assert 'VehicleParams.Ix' in msg and '-5' in msg and 'allowed' in msg and '\n' not in msg
-    with pytest.raises(PlantParamError, match='Kp'):
+    with pytest.raises(CoreParamError, match='Kp'):
         dataclasses.replace(VP, Kp=math.nan).validate()
-    with pytest.raises(PlantParamError, match='h'):
+    with pytest.raises(CoreParamError, match='h'):
         PlantParams(h=0.0).validate()
 
 

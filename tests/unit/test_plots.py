@@ -1,4 +1,4 @@
-"""Tests of the plots (auv_sil.plots): PNGs of the stated size, and the data behind each plot.
+"""Tests of the plots (auv_sil.analysis.plots): PNGs of the stated size, and the data behind each plot.
 
 Every plot function returns the arrays it drew; they are asserted against the input
 (degrees, thinning), against analytic values (ITTC spectrum moment m0 = H13^2/16 at any
@@ -11,7 +11,7 @@ import math
 import numpy as np
 import pytest
 
-from auv_sil.plots import (DEFAULT_SIZE_PX, encounter_spectrum, plot_attitude_condition, plot_controller,
+from auv_sil.analysis.plots import (DEFAULT_SIZE_PX, encounter_spectrum, plot_attitude_condition, plot_controller,
                            plot_efficiency, plot_fins, plot_waves, png_size, report_plots, welch_spectrum)
 
 
@@ -111,8 +111,8 @@ def test_report_plots_beside_the_bags(tmp_path):
     """The report's plots of a three-mode sinusoid campaign land beside its bags."""
     from support.sine_bags import AMPS, sine_scenario, write_sine_bag
 
-    from auv_sil.plots import PLOT_TOPICS
-    from auv_sil.report import build_report
+    from auv_sil.analysis.plots import PLOT_TOPICS
+    from auv_sil.analysis.report import build_report
 
     for mode, (ra, pa) in AMPS.items():
         s = sine_scenario(mode)

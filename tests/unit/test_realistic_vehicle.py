@@ -13,13 +13,13 @@ import math
 import numpy as np
 import pytest
 
-from auv_plant.actuator import ActuatorMode, ActuatorParams
+from auv_core.actuator import ActuatorMode, ActuatorParams
 from auv_plant.fin_actuator import FinServo, FinServoParams
 from auv_plant.model import Plant, PlantParams
-from auv_plant.params import PlantParamError
+from auv_plant.errors import PlantParamError
 from auv_plant.sensing import Sensing, SensingParams, SensorMode
 from auv_plant.sensors import DvlParams, ImuParams
-from auv_sil.scenario import Scenario, ScenarioError, core_params
+from auv_sil.sim.scenario import Scenario, ScenarioError, core_params
 from auv_waves.sea import regular_sea
 
 TC = 0.01  # the realistic preset's control period (100 Hz)

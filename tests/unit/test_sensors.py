@@ -28,7 +28,7 @@ from auv_plant.sensors import (
     sensor_rng,
     twist_covariance_flu,
 )
-from auv_plant.params import PlantInputError, PlantParamError
+from auv_plant.errors import PlantInputError, PlantParamError
 from auv_waves.pressure import dynamic_pressure_head
 from auv_waves.sea import regular_sea
 
@@ -409,12 +409,12 @@ def test_suite_equals_the_sensors_called_one_by_one_and_repeats() -> None:
 
 # ----------------------------------------------------------------------------- bad input
 def test_every_parameter_has_unit_range_and_source_and_the_defaults_validate() -> None:
-    """auv_io.spec.specs lists every field of the realistic-vehicle parameter classes with a
+    """auv_core.spec.specs lists every field of the realistic-vehicle parameter classes with a
     meaning, a unit (unless dimensionless), a range (or choices) and a source (a citation or
     'ASSUMPTION: ...'), and each default is inside its range."""
-    from auv_io.spec import specs
+    from auv_core.spec import specs
     from auv_plant.fin_actuator import FinEncoderParams, FinServoParams
-    from auv_plant.fin_lift import FinLiftParams
+    from auv_core.fin_lift import FinLiftParams
     n_assumptions = 0
     unitless = set()
     for cls in (ImuParams, DvlParams, DepthParams, FinServoParams, FinEncoderParams,

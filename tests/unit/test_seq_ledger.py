@@ -1,7 +1,7 @@
-"""The recorder's count of published samples that are not in the bag (auv_sil.seq_ledger)."""
+"""The recorder's count of published samples that are not in the bag (auv_recorder.seq_ledger)."""
 from __future__ import annotations
 
-from auv_sil.seq_ledger import SequenceLedger
+from auv_recorder.seq_ledger import SequenceLedger
 
 
 def _ledger(topic_seqs: dict[str, list[int | None]]) -> SequenceLedger:

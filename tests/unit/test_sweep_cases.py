@@ -13,9 +13,9 @@ import pytest
 import yaml
 
 from auv_sil.cli import main as sil_main
-from auv_sil.scenario import Scenario
-from auv_sil.sweep import SUMMARY_STATS, _record, run_columns, summarise, write_summary
-from auv_sil.sweep_spec import SpecError, load_spec, parse_spec, plan, run_id
+from auv_sil.sim.scenario import Scenario
+from auv_sil.sweeps.sweep import SUMMARY_STATS, _record, run_columns, summarise, write_summary
+from auv_sil.sweeps.spec import SpecError, load_spec, parse_spec, plan, run_id
 from support.sweep_rows import synthetic_rows
 
 REPO = pathlib.Path(__file__).resolve().parents[2]

@@ -8,9 +8,9 @@ import math
 import pytest
 
 from auv_sil.cli import main as sil_main
-from auv_sil.sweep import mean_ci, summarise, write_summary
-from auv_sil.sweep_spec import parse_spec, plan
-from auv_sil.sweep_table import format_table, read_summary, table_rows
+from auv_sil.sweeps.sweep import mean_ci, summarise, write_summary
+from auv_sil.sweeps.spec import parse_spec, plan
+from auv_sil.sweeps.table import format_table, read_summary, table_rows
 from support.sweep_rows import synthetic_rows
 
 SHORT = {'duration_s': 2.0, 'transient_s': 0.5, 'control_rate_hz': 200.0}

@@ -7,7 +7,7 @@
 #   assumption: 60 deg/s) and the +-20 deg stops; each fin's steady lift at speed is on;
 # - the controller runs at the IMU's rate, driven by it, with no wave knowledge and no
 #   ground truth: the wave feedforward off and the IMU-only model terms.
-# The numbers are the cores' typed defaults (auv_io.spec); this overlay only switches the
+# The numbers are the cores' typed defaults (auv_core.spec); this overlay only switches the
 # realistic elements on and sets the rate.
 description: a vehicle as built (AHRS/IMU, DVL, depth and fin encoders; servo fins with lag, rate and angle limits; fin lift; the controller at 100 Hz with no wave or ground-truth input)
 scenario:
