@@ -1,4 +1,6 @@
 """Build script of the auv_recorder ament_python package."""
+from glob import glob
+
 from setuptools import find_packages, setup
 
 package_name = 'auv_recorder'
@@ -11,6 +13,7 @@ setup(
     data_files=[
         ('share/ament_index/resource_index/packages', ['resource/' + package_name]),
         ('share/' + package_name, ['package.xml']),
+        ('share/' + package_name + '/config', glob('config/*.yaml')),
     ],
     install_requires=['setuptools'],
     zip_safe=False,

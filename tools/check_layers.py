@@ -18,8 +18,8 @@ package            may import (first party)
 
 Inside ``auv_sil`` the subpackages are layered too: ``sim`` (scenario, engine) imports
 no other subpackage; ``laws`` only ``sim``; ``analysis`` only ``sim`` and ``laws``;
-``graph`` and ``sweeps`` those and each other's nothing; ``cli`` anything, and nothing
-imports ``cli``.
+``sweeps`` those; ``graph`` those and ``sweeps`` (the campaign compares its bags with the
+in-process experiment); ``cli`` anything, and nothing imports ``cli``.
 
 Third-party rules: ``rclpy`` (and the ROS message packages) never in a pure core (every
 module except the nodes and the I/O layer); ``dask``/``distributed`` only in
@@ -61,8 +61,8 @@ SIL_ALLOWED: dict[str, set[str]] = {
     'sim': set(),
     'laws': {'sim'},
     'analysis': {'sim', 'laws'},
-    'graph': {'sim', 'laws', 'analysis'},
     'sweeps': {'sim', 'laws', 'analysis'},
+    'graph': {'sim', 'laws', 'analysis', 'sweeps'},  # the campaign's engine check runs the experiment
     'cli': {'sim', 'laws', 'analysis', 'graph', 'sweeps'},
 }
 
@@ -148,6 +148,10 @@ def check(root: pathlib.Path) -> list[str]:
             rel = path.relative_to(src)
             where = f'{pkg}/{pkg}/{rel.as_posix()}'
             sub = _place(pkg, rel)
+            if sub is not None and sub not in SIL_ALLOWED:
+                problems.append(f'{where}: auv_sil.{sub} is not a declared layer of auv_sil '
+                                f'(tools/check_layers.py SIL_ALLOWED: {", ".join(SIL_ALLOWED)})')
+                continue
             for imp in imports_of(path.read_text(encoding='utf-8')):
                 top = imp.module.split('.')[0]
                 at = f'{where}:{imp.line}'

@@ -59,6 +59,18 @@ else
   printf '%s\n' "$venv_hash" > "$venv_stamp"
 fi
 
+# 2b. The example law plug-in (examples/pd_rate_law), installed editable into the venv as a
+#     user's own law package would be: its entry point registers the law `pd_rate`.
+plugin_hash="$( { printf '%s\0' examples/pd_rate_law/pyproject.toml; } | hash_files)-$venv_hash"
+plugin_stamp="$venv/.auv-sil-plugin-stamp"
+if [ "$(cat "$plugin_stamp" 2>/dev/null)" != "$plugin_hash" ]; then
+  log "installing the example law plug-in (examples/pd_rate_law)"
+  "$venv/bin/python" -m pip install --disable-pip-version-check --no-input -q --no-deps --no-build-isolation \
+    -e "$root/examples/pd_rate_law" >> "$pip_log" 2>&1 \
+    || { echo "setup: error: pip could not install examples/pd_rate_law; full log: $pip_log" >&2; exit 1; }
+  printf '%s\n' "$plugin_hash" > "$plugin_stamp"
+fi
+
 # 3. The wheels' CMake export files (idempotent, touches only the venv).
 "$venv/bin/python" "$root/tools/fix_wheel_cmake.py" >/dev/null
 

@@ -50,12 +50,12 @@ from rclpy.node import Node
 from rclpy.qos import QoSProfile
 from sensor_msgs.msg import Imu, JointState
 
+from auv_controller import registry
 from auv_controller.allocation import safe_command
-from auv_controller.laws import build_controller
-from auv_controller.observer_smc import ObserverSmcParams
+from auv_controller.law import Input, LawContext, Sample, make_params, param_names
 from auv_controller.inputs import (FAULT_TEXT, MAX_PENDING, Fault, LatestInputs, SampleMatcher, StepInputs,
                                    VelocityDifferencer)
-from auv_controller.params import ControllerError, ControllerParams, Disturbance, ModelTerms
+from auv_controller.params import ControllerError, ControllerParams, ControlMode, Disturbance, ModelTerms
 
 __all__ = ['ControllerNode', 'main']
 
@@ -71,7 +71,9 @@ class ControllerNode:
         self.node = node
         d = lambda *a, **k: declare(node, *a, **k)  # noqa: E731
         core = {name: declare_field(node, ControllerParams, name)
-                for name in ('mode', 'disturbance', 'model_terms', 'law')}
+                for name in ('mode', 'disturbance', 'model_terms')}
+        law_name = d('law', 'paper_smc', 'the control law: a registered name (installed plug-ins add theirs, '
+                     f'entry-point group {registry.ENTRY_POINT_GROUP}; sil laws lists them)')
         rate = declare_field(node, Lockstep, 'control_rate_hz', description='control rate 1/T (sample period '
                              'of [49])')
         self.trigger = d('trigger', 'sample', 'sample: one step per IMU sample (SIL); timer: own rate',
@@ -92,14 +94,15 @@ class ControllerNode:
         self.required = parse_counts(d('required_subscribers', [''],
                                        'TOPIC=COUNT readers to wait for before the first command'),
                                      'required_subscribers')
-        gains = {name: declare_field(node, ControllerParams, name, name=f'gains.{name}')
-                 for name in ('eps1', 'alpha1', 'beta1', 'k1', 'C_roll', 'eps2', 'alpha2', 'beta2', 'k2',
-                              'C_pitch', 'k_prime', 'eta', 'cos_floor', 'adapt_eps')}
         speed = declare_field(node, VehicleParams, 'U0', name='speed',
-                              description='surge speed U0 the inversion [40], [47] assumes')
-        # the wave-free law's gains (observer.*) and the fin servo it commands within (actuator.*)
-        observer = {name: declare_field(node, ObserverSmcParams, name, name=f'observer.{name}')
-                    for name in (f.name for f in dataclasses.fields(ObserverSmcParams))}
+                              description='surge speed U0 of the law\'s design model (the inversion [40], [47])')
+        try:
+            law_cls = registry.get(law_name)
+        except ControllerError as err:
+            raise ParamError(str(err)) from err
+        # the law's own parameters (law_params.*), declared from its typed Params
+        law_values = {name: declare_field(node, law_cls.Params, name, name=f'law_params.{name}')
+                      for name in param_names(law_cls)}
         deg = 180.0 / math.pi
         actuator = {
             'angle_max': declare_field(node, ActuatorParams, 'angle_max', name='actuator.angle_max_deg', scale=deg,
@@ -108,25 +111,30 @@ class ControllerNode:
                                       unit='deg/s'),
             'time_constant': declare_field(node, ActuatorParams, 'time_constant', name='actuator.time_constant_s')}
         try:
-            self.params = ControllerParams(T=1.0 / rate, **core, **gains).validate()
-            vehicle, act = VehicleParams(U0=speed), ActuatorParams(**actuator)
-            law = ObserverSmcParams(**observer)
-
-            def build():  # noqa: ANN202
-                return build_controller(self.params, vehicle, FinParams(), act, observer=law)
-
-            self.core = build()
-            # The first call of a compiled kernel loads it from numba's cache (0.3-1.5 s on a
-            # loaded machine): make that call now, on a throwaway core, so that the first
-            # control step on a vehicle's wall clock is not late and its inputs not stale.
-            coupled_zero = {} if self.params.model_terms is ModelTerms.MEASURED else \
-                {'v': 0.0, 'w': 0.0, 'vdot': 0.0, 'wdot': 0.0, 'rdot': 0.0}
-            build().step(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, [0.0] * 4, [0.0] * 4, [0.0] * 6, **coupled_zero)
+            self.params = ControllerParams(T=1.0 / rate, **core).validate()
+            mode = self.params.mode
+            context = LawContext(T=self.params.T, mode=ControlMode.INTEGRATED if mode is ControlMode.OFF else mode,
+                                 vehicle=VehicleParams(U0=speed), fins=FinParams(), actuator=ActuatorParams(**actuator))
+            law_params = make_params(law_cls, law_values, mode=context.mode, T=context.T,
+                                     disturbance=self.params.disturbance, model_terms=self.params.model_terms)
+            self.law_name = law_name
+            # mode off: the bench's, no law is built or called (zero fin-rate commands)
+            self.law = None if mode is ControlMode.OFF else law_cls(law_params, context)
+            needs = frozenset() if self.law is None else law_cls.required_inputs(law_params)
+            if self.law is not None:
+                self.law.reset()
+                # The first call of a compiled kernel loads it from numba's cache (0.3-1.5 s on
+                # a loaded machine): make that call now, on a throwaway law, so that the first
+                # control step on a vehicle's wall clock is not late and its inputs not stale.
+                law_cls(law_params, context).step(Sample(0.0, 0.0, 0.0, 0.0, 0.0, 0.0, (0.0,) * 4, (0.0,) * 4,
+                                                         context.mode, (0.0,) * 3, (0.0,) * 3, (0.0,) * 6))
         except (ControllerError, ValueError) as err:
             raise ParamError(str(err)) from err
+        self.mode = mode
         self.tc_ns = int(round(1e9 / rate))
-        self.feedforward = self.params.disturbance is Disturbance.FEEDFORWARD
-        self.coupled = self.params.model_terms is not ModelTerms.MEASURED
+        # what the law reads decides what the node subscribes to and waits for
+        self.feedforward = Input.WAVE_WRENCH in needs
+        self.coupled = Input.ODOMETRY in needs
         qos, qos_out = (lockstep_qos, lockstep_qos) if self.qos == 'lockstep' else (QOS_VEHICLE_IN, QOS_VEHICLE_OUT)
         self.pub_cmd = node.create_publisher(FinRateCommand, self.topics['fins_cmd'], qos_out)
         self.pub_state = node.create_publisher(ControllerState, self.topics['controller_state'], qos_out)
@@ -214,15 +222,23 @@ class ControllerNode:
         coupled = self.velocity.inputs(step.velocity) if self.coupled else {}
         values = self._state_values
         saturated = False
-        if fault == Fault.NONE:
+        law = self.law
+        if fault == Fault.NONE and law is not None:
             phi, theta, p, q, r = step.imu
             t = self.inputs.step_time(t_ns, self.params.T) if isinstance(self.inputs, SampleMatcher) \
                 else self.inputs.step_time(t_ns)
+            x = Sample(t, phi, theta, p, q, r, tuple(alpha), tuple(omega), self.mode,
+                       (coupled['v'], coupled['w'], step.velocity[1][2]) if coupled else None,
+                       (coupled['vdot'], coupled['wdot'], coupled['rdot']) if coupled else None,
+                       step.wrench if self.feedforward else None)
             try:
-                out = self.core.step(t, phi, theta, p, q, r, alpha, omega, step.wrench, **coupled)
+                out = law.step(x)
             except ControllerError:
                 fault = Fault.NONFINITE_IMU
-        if fault == Fault.NONE:
+        if fault == Fault.NONE and law is None:
+            rates = (0.0, 0.0, 0.0, 0.0)  # mode off: the bench's zero command
+            values[:] = (0.0,) * 6
+        elif fault == Fault.NONE:
             rates = out.omega_cmd
             values[:] = (out.s1, out.s2, out.eps1, out.eps2, out.M_roll_des, out.M_pitch_des)
             saturated = bool(out.saturated)

@@ -1,25 +1,32 @@
-"""Which controller core a configuration builds (``ControllerParams.law``): one place for the
-nodes and the engine."""
+"""Build a registered control law from its name, its ``law_params`` and a context: the one
+place the controller node and the engine build a law (:mod:`auv_controller.registry`)."""
 from __future__ import annotations
 
-from auv_core.actuator import ActuatorParams
-from auv_core.fins import FinParams
-from auv_core.vehicle import VehicleParams
+from collections.abc import Mapping
+from typing import Any
 
-from .controller import IntegratedController
-from .observer_smc import ObserverSmcController, ObserverSmcParams
-from .params import ControlLaw, ControllerParams
+from . import registry
+from .law import Input, Law, LawContext, make_params
 
-__all__ = ['build_controller']
+__all__ = ['build_law', 'law_params', 'required_inputs']
 
 
-def build_controller(params: ControllerParams, vehicle: VehicleParams, fins: FinParams,
-                     actuator: ActuatorParams | None = None, *, observer: ObserverSmcParams | None = None,
-                     compiled: bool | None = None) -> IntegratedController | ObserverSmcController:
-    """The core of ``params.law``: the paper's ``IntegratedController`` (``compiled`` as its
-    own default when None) or the wave-free ``ObserverSmcController`` (which needs the fin
-    actuator's limits and lag, ``actuator``)."""
-    if params.law is ControlLaw.OBSERVER_SMC:
-        return ObserverSmcController(params, vehicle, actuator or ActuatorParams(), observer)
-    kw = {} if compiled is None else {'compiled': compiled}
-    return IntegratedController(params, vehicle, fins, **kw)
+def law_params(name: str, values: Mapping[str, Any] | None, context: LawContext, **bench: Any) -> Any:
+    """The typed, validated ``Params`` of law ``name`` from ``values`` and the bench's own
+    fields (``mode``, ``T``, and, for laws that have them, ``bench`` such as the paper law's
+    ``disturbance`` and ``model_terms``)."""
+    cls = registry.get(name)
+    return make_params(cls, values, mode=context.mode, T=context.T, **bench)
+
+
+def required_inputs(name: str, params: Any) -> frozenset[Input]:
+    """What law ``name`` with ``params`` reads beyond the IMU and the fin state."""
+    return registry.get(name).required_inputs(params)
+
+
+def build_law(name: str, values: Mapping[str, Any] | None, context: LawContext, **bench: Any) -> Law:
+    """Law ``name`` built, validated and reset (raises ``LawParamError`` / ``LawNotFoundError``)."""
+    cls = registry.get(name)
+    law = cls(law_params(name, values, context, **bench), context)
+    law.reset()
+    return law

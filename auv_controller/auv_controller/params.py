@@ -24,7 +24,6 @@ from auv_core.vehicle import Lockstep
 from auv_core.spec import from_mapping as spec_from_mapping
 
 __all__ = [
-    "ControlLaw",
     "ControlMode",
     "ControllerError",
     "ControllerInputError",
@@ -118,27 +117,6 @@ class ModelTerms(enum.Enum):
         return _parse_enum(cls, "model_terms", value)
 
 
-class ControlLaw(enum.Enum):
-    """Which control law drives the fins.
-
-    PAPER_SMC: the seed's integrated sliding-mode controller (``controller.IntegratedController``),
-        unchanged: reaching law with fading factor, adaptive neuron, inversion with
-        ``model_terms``, flapping-fin allocation, optional wave feedforward.
-    OBSERVER_SMC: the wave-free law (``observer_smc.ObserverSmcController``): an extended-state
-        observer estimates the lumped roll and pitch disturbance from the gyro, the attitude
-        and the fins' lift model, a sliding surface on the rate and the high-passed attitude,
-        a lift allocation with roll priority within the angle limit, a servo-reference
-        command within the rate limit (docs/observer_smc.md).
-    """
-
-    PAPER_SMC = 0
-    OBSERVER_SMC = 1
-
-    @classmethod
-    def parse(cls, value: ControlLaw | str | int) -> ControlLaw:
-        return _parse_enum(cls, "law", value)
-
-
 def _parse_enum(cls: type[enum.Enum], name: str, value: object):  # type: ignore[no-untyped-def]
     return parse_enum(cls, name, value, error=ControllerParamError)
 
@@ -203,9 +181,6 @@ class ControllerParams:
                               source='the paper\'s integrated controller')
     disturbance: Disturbance = param(Disturbance.FEEDFORWARD, doc='wave knowledge: feedforward of the '
                                      'wave wrench, or none', source='seed [40], [47]')
-    law: ControlLaw = param(ControlLaw.PAPER_SMC, doc='control law: paper_smc (the seed\'s integrated '
-                            'sliding-mode controller) or observer_smc (the wave-free disturbance-observer '
-                            'sliding-mode law, docs/observer_smc.md)', source='the seed: paper_smc')
     # terms of [34]/[41] kept in the inversion [40]/[47]; PAPER and FULL need step()'s
     # v, w, vdot, wdot, rdot (docs/controller_findings.md)
     model_terms: ModelTerms = param(ModelTerms.FULL, doc='terms of the inversion [40]/[47]: measured (IMU '
@@ -236,7 +211,7 @@ class ControllerParams:
             or sum(abs(w) for w in w0) == 0.0
         ):
             raise ControllerParamError(f"neuron_w0 = {w0!r}: allowed three finite floats, not all 0")
-        if (self.law is ControlLaw.PAPER_SMC and self.model_terms is ModelTerms.FULL
+        if (self.model_terms is ModelTerms.FULL
                 and self.T > FULL_TERMS_MAX_T * (1.0 + 1e-12)):
             raise ControllerParamError(
                 f"model_terms = full: allowed with T <= {FULL_TERMS_MAX_T:g} (s), i.e. >= "

@@ -9,7 +9,7 @@ recorder does for the bag). The server also advertises the ``time`` capability a
 the newest log time as the server time, so a client's clock follows the simulation.
 
 It knows nothing of rclpy: the callers are the recorder node (``live_port``), the live node
-(``auv_sil live_node``) and ``sil play --live``.
+(``auv_recorder live_node``) and ``sil play --live``.
 
 Cost: a message that no client subscribes to is only counted (a dictionary look-up; the
 subscriptions are tracked through the server's listener), so a server without a client

@@ -1,6 +1,6 @@
 """Live node: serves a running graph's topics to Foxglove, for a graph started by hand.
 
-``tools/ros2run auv_sil live_node`` (``ros2 run auv_sil live_node`` on a full install)
+``tools/ros2run auv_recorder live_node`` (``ros2 run auv_recorder live_node`` on a full install)
 subscribes to every contract topic (parameter ``topics``, as the recorder's) and serves
 them on ``ws://host:port`` through :class:`auv_recorder.live.LiveServer`: the CDR bytes as they
 arrive, with their ``ros2msg`` schemas and the header stamp (``/clock``: its value) as log
@@ -51,7 +51,7 @@ class LiveNode:
         self.topics: dict[str, str] = parse_topic_types(entries)
         classes = {t: message_class(ty) for t, ty in self.topics.items()}
         try:
-            self.server = LiveServer(host=host, port=port, decimate=decimate, name='auv_sil live_node')
+            self.server = LiveServer(host=host, port=port, decimate=decimate, name='auv_recorder live_node')
         except LiveError as err:
             raise ParamError(f'parameter port = {port}: {err}') from err
         try:
@@ -92,7 +92,7 @@ class LiveNode:
 
 
 def main(args: list[str] | None = None) -> int:
-    """Entry point (``ros2 run auv_sil live_node``)."""
+    """Entry point (``ros2 run auv_recorder live_node``)."""
     return run_node(LiveNode, args)
 
 

@@ -24,7 +24,7 @@ SIGINT / SIGTERM: stop taking new work, drain what DDS already delivered, close 
 ``ERROR`` line per topic) how many samples its writers published that are not in the bag,
 from their publication sequence numbers (``auv_recorder.seq_ledger``). A killed recorder leaves a bag readable up to its last
 complete chunk (``auv_bag``). Run alone:
-``tools/ros2run auv_sil recorder_node --ros-args -p output:=bags/manual``.
+``tools/ros2run auv_recorder recorder_node --ros-args -p output:=bags/manual``.
 """
 from __future__ import annotations
 
@@ -268,7 +268,7 @@ class RecorderNode:
 
 
 def main(args: list[str] | None = None) -> int:
-    """Entry point (``ros2 run auv_sil recorder_node``)."""
+    """Entry point (``ros2 run auv_recorder recorder_node``)."""
     return run_node(RecorderNode, args)
 
 

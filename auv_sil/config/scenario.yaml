@@ -9,19 +9,8 @@ scenario:
   mode: integrated  # what the fins are asked to do
   disturbance: feedforward  # wave knowledge: feedforward of the wave wrench, or none
   model_terms: full  # terms of the inversion [40]/[47]: measured (IMU and fins only), paper (+ v, w terms as printed), full (+ rigid-body m zG v_dot)
-  law: paper_smc  # control law: paper_smc (the seed's integrated sliding-mode controller) or observer_smc (the wave-free disturbance-observer sliding-mode law, docs/observer_smc.md)
-  observer_bandwidth: 6.0  # extended-state observer bandwidth w_o of the roll axis (multiple pole) (rad/s)
-  observer_bandwidth_pitch: 6.0  # extended-state observer bandwidth of the pitch axis (rad/s)
-  observer_order: 2  # extended-state observer order: 1 (disturbance) or 2 (disturbance and its rate: no lag in the wave band, more noise)
-  attitude_crossover: 0.01  # crossover of the complementary filter: the AHRS attitude below it, the integrated gyro rates above (rad/s)
-  attitude_highpass: 0.5  # corner of the high-pass on the attitude and the disturbance estimate (0: none) (rad/s)
-  disturbance_highpass: 0.5  # corner of the high-pass on the disturbance estimates (0: none) (rad/s)
-  pitch_share: 0.7  # largest fraction of the fin lift the pitch demand may use (roll has priority within the rest)
-  design_speed: 1.832  # speed the gains are designed at: below it the demanded moments scale with (U0 / design_speed)^2, the fins' lift, so the fin motion per unit disturbance stays that of the design speed (m/s)
-  servo_lead: 0.0  # fraction of the servo time constant the reference leads by (0: none)
-  model_inertia_scale: 1.0  # factor on the model inertias I_r, I_p
-  model_restoring_scale: 1.0  # factor on the model restoring zG W
-  model_damping_scale: 1.0  # factor on the model damping U0 b22, U0 d22
+  law: paper_smc  # the control law: a registered name (sil laws lists them; installed plug-ins add theirs)
+  law_params: '{}'  # the law's own parameters that differ from its defaults: a mapping (YAML/JSON, or law_params.NAME=VALUE keys); sil laws lists each law's
   H13: 1.0  # significant wave height h1/3 (m)
   T1: null  # mean (centroid) period 2 pi m0/m1; none: 3.86 sqrt(H13) (s)
   n_components: 100  # number of wave components N in [6]

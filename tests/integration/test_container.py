@@ -111,7 +111,7 @@ def test_a_reader_in_another_process_gets_every_message_of_an_intra_process_grap
     rfile = tmp_path / 'outside.yaml'
     rfile.write_text(yaml.safe_dump({'/**': {'ros__parameters': outside}}))
     env = {**ros_env, 'PYTHONUNBUFFERED': '1'}
-    rec = subprocess.Popen([sys.executable, str(find_executable('auv_sil', 'recorder_node')), '--ros-args',
+    rec = subprocess.Popen([sys.executable, str(find_executable('auv_recorder', 'recorder_node')), '--ros-args',
                             '--params-file', str(rfile)], env=env, text=True, stdout=subprocess.PIPE,
                            stderr=subprocess.PIPE, stdin=subprocess.DEVNULL)
     box = None

@@ -342,7 +342,7 @@ def test_killed_controller_fails_the_run_quickly_and_the_bag_reads(tmp_path):
     assert not [pid for pid in kids if alive(pid)], 'a node outlived the run'
     assert not processes_mentioning(str(bag)), 'a process of the run is still alive'
     # the results row carries the failure; the bag reads up to it
-    from auv_sil.cli import _graph_row
+    from auv_sil.graph.campaign import graph_row as _graph_row
     row = _graph_row(run)
     assert row.status == 'failed' and 'controller' in row.reason
     att = read_attitude(bag)

@@ -26,10 +26,10 @@ DURATION_S = 1.0
 def test_nodes_from_their_shipped_yaml_equal_the_default_scenario(ros_env, tmp_path) -> None:
     bag = tmp_path / 'bag'
     files = {role: str(REPO / path) for role, path in (
-        ('recorder', 'auv_sil/config/recorder.yaml'), ('waves', 'auv_waves/config/waves.yaml'),
+        ('recorder', 'auv_recorder/config/recorder.yaml'), ('waves', 'auv_waves/config/waves.yaml'),
         ('controller', 'auv_controller/config/controller.yaml'), ('plant', 'auv_plant/config/plant.yaml'))}
     starts = [
-        ('auv_sil', 'recorder_node', ['--params-file', files['recorder'], '-p', f'output:={bag}']),
+        ('auv_recorder', 'recorder_node', ['--params-file', files['recorder'], '-p', f'output:={bag}']),
         ('auv_waves', 'wave_node', ['--params-file', files['waves'],
                                     '-p', 'required_subscribers:=[/waves/wrench=3, /waves/elevation=1]']),
         ('auv_controller', 'controller_node', ['--params-file', files['controller'],

@@ -192,7 +192,7 @@ def test_live_node_serves_a_played_bag(ros_env, tmp_path, plain_bag):
     params = tmp_path / 'live.yaml'
     params.write_text(yaml.safe_dump({'/**': {'ros__parameters': {
         'port': 0, 'topics': [f'/auv/imu={TOPIC_TYPES["/auv/imu"]}']}}}))
-    exe = find_executable('auv_sil', 'live_node')
+    exe = find_executable('auv_recorder', 'live_node')
     node = subprocess.Popen([sys.executable, str(exe), '--ros-args', '--params-file', str(params)], env=ros_env,
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
     client = None

@@ -18,7 +18,7 @@ NODES = [
     ('auv_plant', 'plant_node', 'auv_plant/config/plant.yaml', []),
     ('auv_waves', 'wave_node', 'auv_waves/config/waves.yaml', []),
     ('auv_controller', 'controller_node', 'auv_controller/config/controller.yaml', []),
-    ('auv_sil', 'recorder_node', 'auv_sil/config/recorder.yaml', ['-p', 'output:={tmp}/bag']),
+    ('auv_recorder', 'recorder_node', 'auv_recorder/config/recorder.yaml', ['-p', 'output:={tmp}/bag']),
 ]
 
 

@@ -29,7 +29,7 @@ N = 40
 def _recorder_and_driver(ros_env, bag, mode: str, topics: str):
     """A recorder process (``qos: mode``, ``topics``) and an in-test driver node; on exit the
     driver is gone and the recorder stopped with SIGINT; ``out['res']`` is how it finished."""
-    rec = start_node('auv_sil', 'recorder_node', ['-p', f'output:={bag}', '-p', f'qos:={mode}',
+    rec = start_node('auv_recorder', 'recorder_node', ['-p', f'output:={bag}', '-p', f'qos:={mode}',
                                                   '-p', 'use_sim_time:=false', '-p', f'topics:={topics}'], ros_env)
     ctx = rclpy.Context()
     rclpy.init(context=ctx)

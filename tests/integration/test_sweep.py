@@ -405,3 +405,28 @@ def test_a_sweep_on_dask_scheduler_and_worker_processes(tmp_path):
             except subprocess.TimeoutExpired:
                 p.kill()
                 p.wait()
+
+
+# ---------------------------------------------------------------------- plug-in laws in a sweep
+def test_a_sweep_runs_an_installed_law_by_name_and_grids_over_its_law_params(client, tmp_path):
+    """The example plug-in (examples/pd_rate_law, installed by the set-up): selected by name,
+    its gain a grid axis; each row equals the in-process run of its scenario, and the OFF
+    baseline is the bench's (the same for every gain)."""
+    spec = {'base': {'preset': 'realistic', 'law': 'pd_rate', 'duration_s': 4.0, 'transient_s': 1.0,
+                     'encounter_deg': 90.0},
+            'grid': {'law_params.k_rate_roll': [2.0, 6.0], 'mode': ['off', 'integrated']}, 'seeds': 1}
+    p = plan(parse_spec(spec))
+    res = run_sweep(p, tmp_path / 'o', client)
+    assert res.failed == 0
+    rows = read_rows(tmp_path / 'o' / 'runs.csv')
+    assert len(rows) == 4 and {r['law'] for r in rows.values()} == {'pd_rate'}
+    by = {}
+    for run in p.runs:
+        row = rows[run.run_id]
+        ref = engine.run(run.scenario)
+        assert float(row['roll_var_deg2']) == pytest.approx(ref.stats.roll_var_deg2, rel=1e-12)
+        by[(run.scenario.law_params_dict().get('k_rate_roll'), run.scenario.mode.name)] = float(row['roll_var_deg2'])
+    assert by[(2.0, 'OFF')] == by[(6.0, 'OFF')]  # the bench's OFF: the gain does not matter
+    assert by[(6.0, 'INTEGRATED')] != by[(2.0, 'INTEGRATED')]
+    summary = (tmp_path / 'o' / 'summary.csv').read_text().splitlines()[0]
+    assert 'law_params.k_rate_roll' in summary

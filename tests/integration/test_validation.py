@@ -127,7 +127,7 @@ NODE_ROWS = [
      "actuator.mode = 'hydraulic':", 'allowed ideal, limited'),
     ('plant_lockstep_timeout_zero', 'auv_plant', 'plant_node', ['lockstep_timeout_s:=0.0'], 'lockstep_timeout_s',
      'lockstep_timeout_s = 0:', 'allowed 0.001 <= lockstep_timeout_s <= 3600 (s)'),
-    ('recorder_drain_negative', 'auv_sil', 'recorder_node', ['drain_s:=-1.0'], 'drain_s', 'drain_s = -1:',
+    ('recorder_drain_negative', 'auv_recorder', 'recorder_node', ['drain_s:=-1.0'], 'drain_s', 'drain_s = -1:',
      'allowed 0 <= drain_s <= 60 (s)'),
 ]
 
@@ -161,7 +161,7 @@ def node_results(tmp_path_factory) -> dict[str, tuple[Finished, pathlib.Path | N
         env.pop('ROS_STATIC_PEERS', None)
         jobs[rid] = Job(node_argv(pkg, exe, ros_args), env, out)
     # malformed --ros-args (rcl refuses them before any parameter exists)
-    jobs['recorder_malformed_args'] = Job(node_argv('auv_sil', 'recorder_node', ['-p', 'output:=']),
+    jobs['recorder_malformed_args'] = Job(node_argv('auv_recorder', 'recorder_node', ['-p', 'output:=']),
                                           {**os.environ, 'ROS_DOMAIN_ID': str(next_domain_id()),
                                            'ROS_AUTOMATIC_DISCOVERY_RANGE': 'LOCALHOST'}, None)
     pending = list(jobs)

@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from auv_controller.observer_smc import EsoAxis, ObserverSmcController, ObserverSmcParams
-from auv_controller.params import ControllerParams, ControlLaw, ControlMode
+from auv_controller.params import ControllerParams, ControlMode, ModelTerms
 from auv_core.actuator import ActuatorParams
 from auv_core.vehicle import VehicleParams
 from auv_sil.sim import engine
@@ -99,7 +99,7 @@ def test_observer_stays_at_zero_within_the_noise() -> None:
 
 
 def _law(mode=ControlMode.INTEGRATED, **kw) -> ObserverSmcController:
-    return ObserverSmcController(ControllerParams(T=T, mode=mode, law=ControlLaw.OBSERVER_SMC), VP,
+    return ObserverSmcController(ControllerParams(T=T, mode=mode, model_terms=ModelTerms.MEASURED), VP,
                                  ActuatorParams(), ObserverSmcParams(**kw))
 
 

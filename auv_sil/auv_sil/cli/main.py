@@ -114,6 +114,21 @@ def cmd_presets(args: argparse.Namespace) -> int:
     return 0
 
 
+def cmd_laws(args: argparse.Namespace) -> int:
+    """List the registered control laws (built-in and installed plug-ins) and their parameters."""
+    from auv_controller import registry
+
+    from auv_sil.errors import LawError
+
+    names = registry.names() if not args.name else [args.name]
+    for name in names:
+        try:
+            print(registry.describe(name))
+        except registry.LawNotFoundError as err:
+            raise LawError(str(err)) from err
+    return 0
+
+
 def _disturbances(text: str | None, base: Scenario | None = None) -> list[Disturbance]:
     """The disturbance modes to run: ``--disturbance``; unset, the one a preset (or --set)
     fixes (the realistic vehicle has no wave knowledge), else both."""
@@ -171,35 +186,8 @@ def _graph_options(args: argparse.Namespace):
         live = {'live_port': args.live_port, 'live_host': args.live_host, 'live_decimate': args.live_decimate}
     return GraphOptions(domain_id=args.domain_id, network=args.network,
                         lockstep_timeout_s=args.lockstep_timeout, on_timeout=args.on_timeout,
-                        layout=args.layout, intra_process=not args.no_intra_process, **live)
-
-
-def _graph_row(run):
-    """A ResultRow for a graph run, with statistics computed from its bag.
-
-    The statistics take the samples the in-process engine takes: the state at the start of
-    each control step, t = statistics_from_s .. duration_s - one control period. The bag
-    also holds the state after the last step (t = duration_s); it stays out, so that the
-    campaign's tables equal the in-process experiment's (``tests/test_campaign.py``)."""
-    from auv_bag.series import read_attitude
-    from auv_sil.analysis.results import ResultRow
-    from auv_sil.sim.stats import run_stats
-
-    s = run.scenario
-    row = ResultRow(scenario=s, stats=None, wall_s=run.wall_s, status=run.status,
-                    reason=run.reason, bag=str(run.bag), extra={'rtf': run.rtf})
-    try:
-        att = read_attitude(run.bag)
-        keep = att.t < s.duration_s - 0.5 * s.control_period
-        t, phi, theta = att.t[keep], att.phi[keep], att.theta[keep]
-        if t.size and t[-1] >= s.statistics_from_s:
-            row.stats = run_stats(t, phi, theta, s.statistics_from_s)
-        if att.truncated and row.status == 'ok':
-            row.status, row.reason = 'failed', 'bag truncated'
-    except (SilError, ValueError) as err:
-        row.status = 'failed'
-        row.reason = (row.reason + '; ' if row.reason else '') + f'bag unreadable: {err}'
-    return row
+                        layout=args.layout, intra_process=not args.no_intra_process,
+                        controller=getattr(args, 'controller', 'bench'), **live)
 
 
 def _print_progress(prefix: str):
@@ -217,6 +205,7 @@ def _print_progress(prefix: str):
 def cmd_run(args: argparse.Namespace) -> int:
     """One scenario through the node graph."""
     from auv_sil.analysis.results import format_tables, write_csv
+    from auv_sil.graph.campaign import graph_row
     from auv_sil.graph.runner import RunFailed, run_graph
 
     s = _base_scenario(args)
@@ -230,7 +219,7 @@ def cmd_run(args: argparse.Namespace) -> int:
         print(f'live view: ws://{options.live_host}:{options.live_port} (Foxglove: Open connection, '
               f'Foxglove WebSocket; layout auv_sil/layouts/auv_stabilisation.json)', flush=True)
     run = run_graph(s, bag, options, progress=_print_progress('run 1/1'))
-    row = _graph_row(run)
+    row = graph_row(run)
     write_csv(out / f'{bag.name}.csv', [row])
     if row.stats is not None:
         st = row.stats
@@ -239,96 +228,6 @@ def cmd_run(args: argparse.Namespace) -> int:
     print(f'{run.status}: {run.sim_s:.2f} s simulated in {run.wall_s:.1f} s wall (RTF {run.rtf:.2f}); bag {bag}'
           + (f'; {run.reason}' if run.reason else ''))
     return 0 if run.status == 'ok' else 1
-
-
-def _parallel_campaign(scenarios, start_run, jobs: int, finished) -> None:
-    """``sil campaign --jobs N``: N runs at a time, each on a domain of its own, in threads.
-
-    A signal handler can only live in the main thread, so a Ctrl-C (or SIGTERM) here sets
-    the event that every ``run_graph`` polls: each stops its nodes and closes its bag as a
-    signal would, the runs not yet started are dropped, and KeyboardInterrupt goes on."""
-    import signal
-    import threading
-    from concurrent.futures import ThreadPoolExecutor, as_completed
-
-    stop = threading.Event()
-
-    def one(i: int, s):
-        return i, s, start_run(i, s, stop)
-
-    pool = ThreadPoolExecutor(max_workers=jobs, thread_name_prefix='campaign')
-    futures = [pool.submit(one, i, s) for i, s in enumerate(scenarios, 1)]
-    try:
-        for fut in as_completed(futures):
-            finished(*fut.result())
-    except BaseException:
-        stop.set()
-        for fut in futures:
-            fut.cancel()
-        raise
-    finally:
-        # the running ones stop and close their bags (stop is set on an interrupt); a
-        # second signal must not cut that short
-        handlers = {sig: signal.signal(sig, signal.SIG_IGN) for sig in (signal.SIGINT, signal.SIGTERM)}
-        try:
-            pool.shutdown(wait=True)
-        finally:
-            for sig, handler in handlers.items():
-                signal.signal(sig, handler)
-
-
-#: ``sil campaign --check-engine``: largest relative difference of a variance, and largest
-#: difference of an efficiency (percentage points), between a graph run's statistics (from its
-#: bag) and the in-process engine's run of the same scenario. Measured: about 4e-16 and 2e-14
-#: (the graph and the engine compute the same samples; only the attitude's round trip
-#: through the odometry quaternion differs, in the last bits).
-ENGINE_CHECK_RTOL = 1e-9
-ENGINE_CHECK_EFF_ATOL = 1e-6
-
-
-def _engine_check(rows, scenarios, jobs: int) -> bool:
-    """Run the in-process experiment of the campaign's scenarios and compare it with the
-    campaign's rows: the same samples, variances within ENGINE_CHECK_RTOL (relative),
-    efficiencies within ENGINE_CHECK_EFF_ATOL points. Prints one line; True if equal."""
-    import math
-    from auv_sil.sweeps.experiment import run_experiment
-
-    print(f'\nengine check: the in-process experiment of the same {len(scenarios)} scenarios '
-          f'(sil experiment), {jobs} worker(s) ...', flush=True)
-    ref, wall = run_experiment(scenarios, jobs=jobs)
-    worst = {'var': (0.0, '-'), 'eff': (0.0, '-')}
-    problems: list[str] = []
-    for row, eng in zip(rows, ref):
-        label = row.scenario.label
-        if row.stats is None:
-            problems.append(f'{label}: no statistics from the bag')
-            continue
-        if row.stats.n_samples != eng.stats.n_samples:
-            problems.append(f'{label}: {row.stats.n_samples} samples, the engine {eng.stats.n_samples}')
-        for name in ('roll_var_deg2', 'pitch_var_deg2'):
-            a, b = getattr(row.stats, name), getattr(eng.stats, name)
-            d = abs(a - b) / abs(b) if b else abs(a - b)
-            if not d <= ENGINE_CHECK_RTOL:
-                problems.append(f'{label}: {name} {a!r}, the engine {b!r}')
-            if d > worst['var'][0]:
-                worst['var'] = (d, f'{label} {name}')
-        for name in ('roll_efficiency_pct', 'pitch_efficiency_pct'):
-            a, b = getattr(row, name), getattr(eng, name)
-            if math.isnan(a) and math.isnan(b):
-                continue
-            d = abs(a - b)
-            if not d <= ENGINE_CHECK_EFF_ATOL:
-                problems.append(f'{label}: {name} {a!r}, the engine {b!r}')
-            if d > worst['eff'][0]:
-                worst['eff'] = (d, f'{label} {name}')
-    (dv, wv), (de, we) = worst['var'], worst['eff']
-    verdict = 'equal' if not problems else f'DIFFERENT in {len(problems)} value(s)'
-    print(f'engine check ({wall:.1f} s): the tables from the bags and the in-process ones are {verdict}; '
-          f'largest relative difference of a variance {dv:.2g} ({wv}), of an efficiency {de:.2g} points ({we}); '
-          f'tolerances {ENGINE_CHECK_RTOL:g} relative, {ENGINE_CHECK_EFF_ATOL:g} points', flush=True)
-    for line in problems[:10]:
-        print(f'  {line}', flush=True)
-    return not problems
 
 
 @contextlib.contextmanager
@@ -352,6 +251,7 @@ def cmd_campaign(args: argparse.Namespace) -> int:
     """The paper's 18 runs through the node graph, one bag each, tables from the bags."""
     from auv_sil.sweeps.experiment import paper_scenarios
     from auv_sil.analysis.results import format_tables, rows_with_efficiency, write_csv
+    from auv_sil.graph.campaign import engine_check, graph_row, run_parallel
     from auv_sil.graph.runner import RunFailed, run_graph
 
     base = _base_scenario(args)
@@ -377,7 +277,7 @@ def cmd_campaign(args: argparse.Namespace) -> int:
         return run_graph(s, out / s.label, options, progress=_print_progress(prefix(i, s)), stop=stop)
 
     def finished(i: int, s, run) -> None:
-        done[i] = _graph_row(run)
+        done[i] = graph_row(run)
         print(f'{prefix(i, s)} {run.status}: {run.sim_s:.1f} s sim in {run.wall_s:.1f} s wall, RTF {run.rtf:.2f}'
               + (f' ({run.reason})' if run.reason else ''), flush=True)
         part = [done[k] for k in sorted(done)]
@@ -389,7 +289,7 @@ def cmd_campaign(args: argparse.Namespace) -> int:
             for i, s in enumerate(scenarios, 1):
                 finished(i, s, start_run(i, s))
         else:
-            _parallel_campaign(scenarios, start_run, jobs, finished)
+            run_parallel(scenarios, start_run, jobs, finished)
     rows = [done[k] for k in sorted(done)]
     rows = rows_with_efficiency(rows)
     for dist in dists:
@@ -404,7 +304,13 @@ def cmd_campaign(args: argparse.Namespace) -> int:
     equal = True
     if args.check_engine and not failed:
         with _interrupt_on_signals():
-            equal = _engine_check(rows, scenarios, jobs)
+            print(f'\nengine check: the in-process experiment of the same {len(scenarios)} scenarios '
+                  f'(sil experiment), {jobs} worker(s) ...', flush=True)
+            check = engine_check(rows, scenarios, jobs)
+            print(check.summary, flush=True)
+            for line in check.problems[:10]:
+                print(f'  {line}', flush=True)
+            equal = check.equal
     return 1 if failed or not equal else 0
 
 
@@ -454,7 +360,7 @@ def cmd_replay(args: argparse.Namespace) -> int:
                      node_params=parse_node_params(args.param or []), options=_graph_options(args),
                      progress=_print_progress('replay'))
     run = res.run
-    row = _graph_row(run)
+    row = graph_row(run)
     row.extra['replay_of'] = str(res.source)
     write_csv(out / f'{name}.csv', [row])
     if row.stats is not None:
@@ -560,6 +466,8 @@ def _add_bag_commands(sub, scenario_args, graph_args) -> None:
 
 
 def build_parser() -> argparse.ArgumentParser:
+    from auv_sil.graph.campaign import ENGINE_CHECK_EFF_ATOL, ENGINE_CHECK_RTOL
+
     parser = argparse.ArgumentParser(prog='sil', description=__doc__.splitlines()[0])
     sub = parser.add_subparsers(dest='command', required=True)
 
@@ -601,6 +509,10 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser('run', help='one scenario through the node graph, recorded to a bag')
     scenario_args(p)
     graph_args(p)
+    p.add_argument('--controller', choices=['bench', 'external'], default='bench',
+                   help="bench: the bench's controller node runs the scenario's law (default); external: no bench "
+                        "controller: the lockstep waits for your own node on the same ROS domain (give --domain-id) "
+                        "that reads /auv/imu and /auv/fins/state and publishes /auv/fins/cmd (docs/graph.md)")
     p.add_argument('--out', default='bags', help='folder that receives the bag')
     p.add_argument('--name', help='bag folder name (default: the scenario label)')
     _live_args(p, 'while the run goes')
@@ -637,6 +549,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser('presets', help='list the presets (named scenario overlays)')
     p.set_defaults(func=cmd_presets)
+    p = sub.add_parser('laws', help='list the control laws (built-in and installed plug-ins) with their law_params')
+    p.add_argument('name', nargs='?', default=None, help='one law only')
+    p.set_defaults(func=cmd_laws)
     _add_bag_commands(sub, scenario_args, graph_args)
     from auv_sil.cli.sweep import add_parser as add_sweep_parser
     add_sweep_parser(sub)

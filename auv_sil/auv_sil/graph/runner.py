@@ -19,7 +19,7 @@ on ``AMENT_PREFIX_PATH``.
 from __future__ import annotations
 
 import contextlib
-import dataclasses
+import enum
 import fcntl
 import math
 import os
@@ -36,7 +36,8 @@ from dataclasses import dataclass, field
 
 import yaml
 
-from auv_controller.params import ModelTerms
+from auv_controller.law import Input
+from auv_controller.params import ControlMode
 from auv_plant.sensing import SensingParams, SensorMode, sensing_fields
 from auv_waves.params import WaveParams
 from auv_io.contract import OPTIONAL_TOPICS
@@ -49,18 +50,19 @@ from auv_sil.errors import RunFailed
 from auv_recorder.live import LiveError, check_live_options, check_port_free
 from auv_sil.analysis.results import ResultRow
 
-from auv_sil.sim.scenario import Disturbance, Scenario, ScenarioError, core_params
+from auv_sil.sim.scenario import Scenario, ScenarioError, build_law_params, core_params, law_registry
 
 __all__ = ['GraphOptions', 'GraphRun', 'RunFailed', 'node_parameters', 'run_graph', 'find_executable',
            'claim_domain', 'check_output_dir']
 
 NODES = (  # (role, package, executable) in start order; the plant starts last
-    ('recorder', 'auv_sil', 'recorder_node'),
+    ('recorder', 'auv_recorder', 'recorder_node'),
     ('waves', 'auv_waves', 'wave_node'),
     ('controller', 'auv_controller', 'controller_node'),
     ('plant', 'auv_plant', 'plant_node'),
 )
 LAYOUTS = ('processes', 'composed')
+CONTROLLERS = ('bench', 'external')
 CONTAINER = ('graph', 'auv_sil', 'graph_container')  # the composed layout's one process
 MIN_FREE_BYTES_PER_SIM_S = 600_000  # bags measure 441 kB per simulated second at 1 kHz (docs/performance.md)
 
@@ -96,6 +98,10 @@ class GraphOptions:
     live_port: int = 0
     live_host: str = '127.0.0.1'
     live_decimate: int = 1
+    # 'bench': the bench's controller node runs the scenario's law; 'external': no bench
+    # controller, the lockstep waits for any node that speaks the controller's side of the
+    # contract (docs/graph.md, "An external controller"): a user's node in any language
+    controller: str = 'bench'
 
     def validate(self) -> GraphOptions:
         """Check the options before anything is created; RunFailed (one line) on a bad one."""
@@ -105,7 +111,7 @@ class GraphOptions:
                                 ('progress_interval_s', 0.0, 1.0e6), ('poll_s', 0.001, 2.0)):
             check_value(name, getattr(self, name), Spec(unit='s', low=low, high=high), float, error=RunFailed)
         for name, choices in (('on_timeout', ('stop', 'hold')), ('clock_source', ('stamps', 'topic')),
-                              ('layout', LAYOUTS)):
+                              ('layout', LAYOUTS), ('controller', CONTROLLERS)):
             check_value(name, getattr(self, name), Spec(choices=tuple(choices)), str, error=RunFailed)
         if not (self.wave_source == 'model' or self.wave_source.startswith('replay:')):
             raise RunFailed(f'wave_source = {self.wave_source!r}: allowed model, replay:<bag>')
@@ -158,11 +164,14 @@ def node_parameters(s: Scenario, *, bag_dir: pathlib.Path, options: GraphOptions
     """The ROS parameters of each node for scenario ``s`` (one place: engine and graph agree)."""
     p = core_params(s)
     w, pl, c = p.waves, p.plant, p.controller
-    feedforward = s.disturbance is Disturbance.FEEDFORWARD
+    # what the law reads (nothing beyond the IMU and fins in mode off) decides the readers
+    needs = (frozenset() if s.mode is ControlMode.OFF or options.controller == 'external'
+             else law_registry.get(s.law).required_inputs(build_law_params(s)))
+    feedforward = Input.WAVE_WRENCH in needs
     common = {'use_sim_time': True, 'control_rate_hz': float(s.control_rate_hz),
               'startup_timeout_s': float(options.startup_timeout_s)}
     clock = {'clock_source': options.clock_source}
-    coupled = c.model_terms is not ModelTerms.MEASURED  # the controller also reads /auv/odom
+    coupled = Input.ODOMETRY in needs  # the controller also reads /auv/odom
     realistic = p.sensing.mode is SensorMode.REALISTIC
     # /clock readers that count (reliable ones, rosio.wait_for_matches): the recorder; the
     # nodes' own sim-time /clock subscriptions (clock_source: topic) are best effort
@@ -181,9 +190,9 @@ def node_parameters(s: Scenario, *, bag_dir: pathlib.Path, options: GraphOptions
                                            '/waves/elevation=1']},
         'controller': {**common, 'mode': c.mode.name.lower(), 'disturbance': c.disturbance.name.lower(),
                        'trigger': 'sample', 'speed': float(s.speed), 'model_terms': c.model_terms.name.lower(),
-                       'law': c.law.name.lower(),
-                       **{f'observer.{f.name}': getattr(p.observer, f.name)
-                          for f in dataclasses.fields(p.observer)},
+                       'law': s.law,
+                       **{f'law_params.{k}': (v.name.lower() if isinstance(v, enum.Enum) else v)
+                          for k, v in s.law_params},
                        'actuator.angle_max_deg': math.degrees(pl.actuator.angle_max),
                        'actuator.rate_max_deg_s': math.degrees(pl.actuator.rate_max),
                        'actuator.time_constant_s': float(pl.actuator.time_constant),
@@ -209,6 +218,8 @@ def node_parameters(s: Scenario, *, bag_dir: pathlib.Path, options: GraphOptions
                   # the DVL and depth topics (realistic sensors): the recorder
                   + (['/auv/dvl=1', '/auv/depth=1'] if realistic else [])},
     }
+    if options.controller == 'external':  # the user's node reads IMU and fins, and maybe more
+        del params['controller']
     for role, extra in options.extra_params.items():
         params.setdefault(role, {}).update(extra)
     return params
@@ -409,13 +420,13 @@ def run_graph(s: Scenario, bag_dir: pathlib.Path, options: GraphOptions | None =
             check_port_free(options.live_host, options.live_port)
         except LiveError as err:
             raise RunFailed(str(err)) from err
-    roles = list(NODES)
+    roles = [r for r in NODES if not (r[0] == 'controller' and options.controller == 'external')]
     if options.wave_source.startswith('replay:'):
         roles[1] = ('waves', 'auv_sil', 'wave_replay_node')
     composed = options.layout == 'composed'
     if composed:  # one process hosts every node (auv_sil.graph.container)
         hosted = ['recorder', 'wave_replay' if options.wave_source.startswith('replay:') else 'waves',
-                  'controller', 'plant']
+                  *(['controller'] if options.controller == 'bench' else []), 'plant']
         roles = [CONTAINER]
     exes = {role: find_executable(pkg, exe) for role, pkg, exe in roles}
     driver = 'graph' if composed else 'plant'  # the process whose exit ends the run
@@ -505,7 +516,7 @@ def run_graph(s: Scenario, bag_dir: pathlib.Path, options: GraphOptions | None =
                     if time.monotonic() > deadline:
                         raise RunFailed(f'recorder not ready within {options.startup_timeout_s:g} s')
                     time.sleep(0.02)
-                for role in () if composed else ('waves', 'controller', 'plant'):
+                for role in () if composed else [r for r, _, _ in roles if r != 'recorder']:
                     start(role)
                 # Supervise until the plant is done or any node dies.
                 while True:

@@ -27,16 +27,17 @@ import numpy as np
 from numpy.typing import NDArray
 
 from auv_controller.controller import IntegratedController
-from auv_controller.laws import build_controller
-from auv_controller.observer_smc import ObserverSmcController
-from auv_controller.params import ModelTerms
+from auv_controller.law import Input, Law, Sample
+from auv_controller.params import ControllerParams, ControlMode, Disturbance, ModelTerms
+from auv_core.fins import FinParams
+from auv_core.vehicle import VehicleParams
 from auv_core.frames import roll_pitch_via_rep103 as roll_pitch
 from auv_plant.model import Plant
 from auv_plant.sensing import Sensing
 from auv_waves.loads import HullWaveLoads
 from auv_waves.motion import BackwardDifference
 
-from auv_sil.sim.scenario import Scenario, core_params
+from auv_sil.sim.scenario import Scenario, build_law, core_params
 from auv_sil.sim.stats import RunStats, run_stats
 
 __all__ = ['Cores', 'build_cores', 'RunRecord', 'RunResult', 'run']
@@ -48,9 +49,15 @@ class Cores:
 
     plant: Plant
     waves: HullWaveLoads
-    controller: IntegratedController | ObserverSmcController
+    law: Law | None  # None: mode off (the bench owns OFF: zero fin-rate commands, no law called)
     motion: BackwardDifference
     sensing: Sensing
+    off_core: IntegratedController | None = None  # OFF in the fused loop: the bench's zero-command kernel
+
+    @property
+    def fused_controller(self) -> IntegratedController | None:
+        """The compiled controller kernel the fused loop runs: the law's, or the bench's OFF one."""
+        return self.off_core if self.law is None else self.law.fused_core
 
 
 def build_cores(s: Scenario, *, compiled: bool | None = None) -> Cores:
@@ -64,12 +71,19 @@ def build_cores(s: Scenario, *, compiled: bool | None = None) -> Cores:
     plant = Plant(p.plant, eta0=[0.0, 0.0, s.depth_m, math.radians(s.initial_roll_deg),
                                  math.radians(s.initial_pitch_deg), 0.0], **kw)
     waves = HullWaveLoads(p.waves, s.control_period, **kw)
-    controller = build_controller(p.controller, p.plant.vehicle, p.plant.fins, p.plant.actuator,
-                                  observer=p.observer, **kw)
+    law = build_law(s, compiled=compiled)
+    off_core = None
+    if law is None:
+        # The bench's OFF: zero rate commands. The fused loop takes them from the paper
+        # kernel in mode OFF, whose command is exactly 0 whatever its inputs (test_plugins).
+        off_core = IntegratedController(ControllerParams(mode=ControlMode.OFF, T=s.control_period,
+                                                         disturbance=Disturbance.NONE,
+                                                         model_terms=ModelTerms.MEASURED),
+                                        VehicleParams(U0=s.speed), FinParams(), **kw)
     # the sensed state from the same models, seed, tick and sea as the plant node's
     sensing = Sensing(p.sensing, tick=s.control_period, seed=s.seed, sea=waves.sea)
-    return Cores(plant=plant, waves=waves, controller=controller,
-                 motion=BackwardDifference(s.control_period), sensing=sensing)
+    return Cores(plant=plant, waves=waves, law=law, motion=BackwardDifference(s.control_period),
+                 sensing=sensing, off_core=off_core)
 
 
 @dataclass
@@ -105,7 +119,8 @@ class RunResult:
 
 
 def _fusable(cores: Cores) -> bool:
-    return (cores.plant.compiled and cores.waves.compiled and cores.controller.compiled
+    ctl = cores.fused_controller
+    return (cores.plant.compiled and cores.waves.compiled and ctl is not None and ctl.compiled
             and not cores.sensing.realistic and not cores.plant.params.actuator.stuck_fin)
 
 
@@ -125,7 +140,7 @@ def run(s: Scenario, *, record: bool = False, fused: bool | None = None,
         fused = _fusable(cores)
     if fused:
         return _run_fused(s, cores, record)
-    plant, waves, controller, motion = cores.plant, cores.waves, cores.controller, cores.motion
+    plant, waves, law, motion = cores.plant, cores.waves, cores.law, cores.motion
     sense = cores.sensing.sense
     n, tc = s.n_steps, s.control_period
     phi_log = np.empty(n)
@@ -135,7 +150,11 @@ def run(s: Scenario, *, record: bool = False, fused: bool | None = None,
         a_log, w_log, c_log = np.empty((n, 4)), np.empty((n, 4)), np.empty((n, 4))
         nu_log = np.empty((n, 6))
     wave_prev = [0.0] * 6
-    coupled = controller.params.model_terms is not ModelTerms.MEASURED  # needs v, w and rates
+    needs = law.required_inputs(law.params) if law is not None else frozenset()
+    odometry = Input.ODOMETRY in needs  # v, w, r and their differences
+    wrench_in = Input.WAVE_WRENCH in needs
+    mode = s.mode
+    zero = (0.0, 0.0, 0.0, 0.0)
     t0 = time.perf_counter()
     for k in range(n):
         t = k * tc
@@ -146,17 +165,20 @@ def run(s: Scenario, *, record: bool = False, fused: bool | None = None,
         accel = motion.update(nu)
         wave = waves.wrench(t, eta, nu, accel)
         sn = sense(k, x)  # what the plant node publishes: the IMU and the fin state of t_k
-        phi, theta = roll_pitch(*sn.euler)  # as the controller reads the IMU quaternion
-        p_m, q_m, r_m = sn.rates
-        if coupled:
-            out = controller.step(t, phi, theta, p_m, q_m, r_m, sn.fin_angle, sn.fin_rate, wave_prev,
-                                  v=nu[1], w=nu[2], vdot=accel[1], wdot=accel[2], rdot=accel[5])
+        if law is None:
+            cmd = zero  # mode off: the bench's, no law called
         else:
-            out = controller.step(t, phi, theta, p_m, q_m, r_m, sn.fin_angle, sn.fin_rate, wave_prev)
-        plant.step(out.omega_cmd, wave, tc)
+            phi, theta = roll_pitch(*sn.euler)  # as the controller reads the IMU quaternion
+            p_m, q_m, r_m = sn.rates
+            x_k = Sample(t, phi, theta, p_m, q_m, r_m, sn.fin_angle, sn.fin_rate, mode,
+                         (nu[1], nu[2], nu[5]) if odometry else None,
+                         (accel[1], accel[2], accel[5]) if odometry else None,
+                         wave_prev if wrench_in else None)
+            cmd = law.step(x_k).omega_cmd
+        plant.step(cmd, wave, tc)
         if record:
             k_log[k], m_log[k] = wave[3], wave[4]
-            a_log[k], w_log[k], c_log[k] = alpha, omega, out.omega_cmd
+            a_log[k], w_log[k], c_log[k] = alpha, omega, cmd
             nu_log[k] = nu
         wave_prev = wave
     wall = time.perf_counter() - t0
@@ -170,7 +192,7 @@ def _run_fused(s: Scenario, cores: Cores, record: bool) -> RunResult:
 
     if not _fusable(cores):
         raise ValueError('the fused engine needs compiled cores (AUV_SIL_CORES is reference) and ideal sensors')
-    plant, waves, controller = cores.plant, cores.waves, cores.controller
+    plant, waves, controller = cores.plant, cores.waves, cores.fused_controller
     n, tc = s.n_steps, s.control_period
     n_sub = 1 if tc == plant.params.h else plant._substeps(tc)
     phi_log = np.empty(n)

@@ -29,14 +29,17 @@ from __future__ import annotations
 
 import dataclasses
 import enum
+import hashlib
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, fields
 from typing import Any
 
-from auv_controller.observer_smc import ObserverSmcParams
+import json
+
+from auv_controller import registry as law_registry
+from auv_controller.law import Law, LawContext, LawParamError, make_params, param_names
 from auv_controller.params import (
-    ControlLaw,
     ControllerError,
     ControllerParams,
     ControlMode,
@@ -84,19 +87,11 @@ class Scenario:
     mode: ControlMode = derived(ControllerParams, 'mode')
     disturbance: Disturbance = derived(ControllerParams, 'disturbance')
     model_terms: ModelTerms = derived(ControllerParams, 'model_terms')
-    law: ControlLaw = derived(ControllerParams, 'law')
-    observer_bandwidth: float = derived(ObserverSmcParams, 'observer_bandwidth')
-    observer_bandwidth_pitch: float = derived(ObserverSmcParams, 'observer_bandwidth_pitch')
-    observer_order: int = derived(ObserverSmcParams, 'observer_order')
-    attitude_crossover: float = derived(ObserverSmcParams, 'attitude_crossover')
-    attitude_highpass: float = derived(ObserverSmcParams, 'attitude_highpass')
-    disturbance_highpass: float = derived(ObserverSmcParams, 'disturbance_highpass')
-    pitch_share: float = derived(ObserverSmcParams, 'pitch_share')
-    design_speed: float = derived(ObserverSmcParams, 'design_speed')
-    servo_lead: float = derived(ObserverSmcParams, 'servo_lead')
-    model_inertia_scale: float = derived(ObserverSmcParams, 'model_inertia_scale')
-    model_restoring_scale: float = derived(ObserverSmcParams, 'model_restoring_scale')
-    model_damping_scale: float = derived(ObserverSmcParams, 'model_damping_scale')
+    law: str = param('paper_smc', doc='the control law: a registered name (sil laws lists them; installed '
+                     'plug-ins add theirs)', source="the seed's integrated sliding-mode controller")
+    law_params: tuple[tuple[str, Any], ...] = param((), doc='the law\'s own parameters that differ from its '
+                                                     'defaults: a mapping (YAML/JSON, or law_params.NAME=VALUE '
+                                                     'keys); sil laws lists each law\'s', source='the law\'s Params')
     # --- sea (ITTC two-parameter spectrum [8])
     H13: float = derived(WaveParams, 'H13')
     T1: float | None = derived(WaveParams, 'T1')
@@ -162,8 +157,10 @@ class Scenario:
         extra = ''.join(f'_{value.name.lower()}' for value, default in
                         ((self.model_terms, ModelTerms.FULL), (self.depth_reference, DepthReference.NOMINAL))
                         if value is not default)
-        if self.law is not ControlLaw.PAPER_SMC:
-            extra += f'_{self.law.name.lower()}'
+        if self.law != 'paper_smc':
+            extra += f'_{self.law}'
+        if self.law_params:
+            extra += '_p' + hashlib.sha256(self.law_params_json().encode()).hexdigest()[:6]
         if self.preset != 'paper':
             extra += f'_{self.preset}'
         return (f'd{self.depth_m:02.0f}_g{self.encounter_deg:03.0f}_{self.mode.name.lower()}_{dist}'
@@ -180,7 +177,27 @@ class Scenario:
         for f in fields(self):
             value = getattr(self, f.name)
             out[f.name] = value.name.lower() if isinstance(value, enum.Enum) else value
+        out['law_params'] = self.law_params_json()
         return out
+
+    def value(self, key: str) -> Any:
+        """A field as ``to_mapping`` gives it, or ``law_params.NAME``: the law parameter's value
+        (the scenario's, else the law's default; Enums as lower-case names)."""
+        if key.startswith('law_params.'):
+            v = getattr(build_law_params(self), key.removeprefix('law_params.'))
+            return v.name.lower() if isinstance(v, enum.Enum) else v
+        return self.to_mapping()[key]
+
+    def law_params_dict(self) -> dict[str, Any]:
+        """The law's parameters set by this scenario, ``{name: value}`` (typed; the law's
+        defaults for the others)."""
+        return dict(self.law_params)
+
+    def law_params_json(self) -> str:
+        """``law_params`` as canonical JSON (sorted keys, Enums by lower-case name): the form
+        in ``to_mapping``, CSV rows and run identities."""
+        return json.dumps({k: (v.name.lower() if isinstance(v, enum.Enum) else v) for k, v in self.law_params},
+                          sort_keys=True, separators=(',', ':'))
 
     @classmethod
     def from_mapping(cls, values: Mapping[str, Any]) -> Scenario:
@@ -198,16 +215,28 @@ class Scenario:
         merged = {**load_preset(name).overlay, **values}
         known = {f.name for f in fields(cls)}
         kwargs: dict[str, Any] = {'preset': name}
+        law_values: dict[str, Any] = _law_values(merged.pop('law_params', None))
         for key, value in merged.items():
+            if key.startswith('law_params.'):
+                law_values[key.removeprefix('law_params.')] = value
+                continue
             if key not in known:
-                raise ScenarioError(f'{key} is not a scenario field: allowed {", ".join(sorted(known))}')
+                raise ScenarioError(f'{key} is not a scenario field: allowed {", ".join(sorted(known - {"law_params"}))}'
+                                    f', law_params.NAME')
             kwargs[key] = parse_field(cls, key, value, error=ScenarioError)
+        law = kwargs.get('law', cls.law)
+        try:
+            law_cls = law_registry.get(law_registry.check_name(law))
+            typed = make_params(law_cls, law_values)  # names and values checked against the law's Params
+        except LawParamError as err:
+            raise ScenarioError(str(err)) from err
+        kwargs['law_params'] = tuple(sorted((k, getattr(typed, k)) for k in law_values))
         return cls(**kwargs).validate()
 
     # ------------------------------------------------------------------ validation
     def validate(self) -> Scenario:
         """Check every field; return ``self`` or raise :class:`ScenarioError` (one line)."""
-        check_fields(self, error=ScenarioError, skip=('transient_s',))
+        check_fields(self, error=ScenarioError, skip=('transient_s', 'law_params'))
         if not self.duration_s > 0.0:
             raise ScenarioError(f'duration_s = {self.duration_s:g}: allowed 0 < duration_s <= 1e+06 (s)')
         try:
@@ -233,10 +262,12 @@ class Scenario:
             params.waves.validate()
             check_wave_size(params.waves)
             params.plant.validate()
-            params.controller.validate()
             params.sensing.validate(self.control_period)
-            params.observer.validate()
         except (WaveError, CoreError, ControllerError) as err:
+            raise ScenarioError(str(err)) from err
+        try:
+            build_law_params(self)
+        except LawParamError as err:
             raise ScenarioError(str(err)) from err
         from auv_sil.sim.presets import check_name  # local: presets import this module
 
@@ -253,7 +284,6 @@ class CoreParams:
     controller: ControllerParams
     initial: InitialCondition
     sensing: SensingParams
-    observer: ObserverSmcParams
 
 
 def core_params(s: Scenario) -> CoreParams:
@@ -269,15 +299,7 @@ def core_params(s: Scenario) -> CoreParams:
                        depth_reference=s.depth_reference, nominal_depth=s.depth_m,
                        rho=vehicle.rho, g=vehicle.g)
     controller = ControllerParams(mode=s.mode, disturbance=s.disturbance, T=s.control_period,
-                                  model_terms=s.model_terms, law=s.law)
-    observer = ObserverSmcParams(observer_bandwidth=s.observer_bandwidth, attitude_highpass=s.attitude_highpass,
-                                 attitude_crossover=s.attitude_crossover,
-                                 observer_bandwidth_pitch=s.observer_bandwidth_pitch,
-                                 observer_order=s.observer_order, disturbance_highpass=s.disturbance_highpass,
-                                 pitch_share=s.pitch_share, design_speed=s.design_speed,
-                                 servo_lead=s.servo_lead, model_inertia_scale=s.model_inertia_scale,
-                                 model_restoring_scale=s.model_restoring_scale,
-                                 model_damping_scale=s.model_damping_scale)
+                                  model_terms=s.model_terms)
     rate = s.control_rate_hz  # the IMU and the fin encoder report at the control rate
     sensing = SensingParams(
         mode=s.sensors,
@@ -288,7 +310,7 @@ def core_params(s: Scenario) -> CoreParams:
                       noise_fraction=s.dvl_noise_fraction, latency=s.dvl_latency),
         depth=DepthParams(noise_std=s.depth_noise_std),
         encoder=FinEncoderParams(bits=s.encoder_bits, rate_source=s.encoder_rate, rate_hz=rate))
-    return CoreParams(waves=waves, plant=plant, controller=controller, sensing=sensing, observer=observer,
+    return CoreParams(waves=waves, plant=plant, controller=controller, sensing=sensing,
                       initial=InitialCondition(depth_m=s.depth_m, initial_roll_deg=s.initial_roll_deg,
                                                initial_pitch_deg=s.initial_pitch_deg))
 
@@ -297,3 +319,49 @@ def paper_grid(base: Scenario, *, modes=PAPER_MODES) -> list[Scenario]:
     """The paper's 2 depths x 3 encounter angles x modes, from ``base``."""
     return [dataclasses.replace(base, depth_m=d, encounter_deg=g, mode=m).validate()
             for d in PAPER_DEPTHS_M for g in PAPER_ENCOUNTER_DEG for m in modes]
+
+
+def _law_values(value: Any) -> dict[str, Any]:
+    """A scenario's ``law_params`` value: a mapping, its JSON text, or none."""
+    if value is None or value == '':
+        return {}
+    if isinstance(value, str):
+        try:
+            value = json.loads(value)
+        except json.JSONDecodeError as err:
+            raise ScenarioError(f'law_params = {value!r}: allowed a mapping of law parameters (YAML or JSON '
+                                f'text, e.g. {{"kp_roll": 2.0}}): {err.msg} at column {err.colno}') from None
+    if not isinstance(value, Mapping) or not all(isinstance(k, str) for k in value):
+        raise ScenarioError(f'law_params = {value!r}: allowed a mapping of law parameter names to values')
+    return dict(value)
+
+
+def law_context(s: Scenario, *, compiled: bool | None = None) -> LawContext:
+    """The context a law is built with for scenario ``s`` (not for ``mode = off``: the bench
+    owns OFF). The design model: the nominal vehicle at the scenario's speed, the nominal fins
+    and lift, and the fin actuator's limits and lag as the controller node is told them."""
+    act = ActuatorParams(angle_max=s.fin_angle_max, rate_max=s.fin_rate_max, time_constant=s.fin_time_constant)
+    return LawContext(T=s.control_period, mode=s.mode, vehicle=VehicleParams(U0=s.speed), fins=FinParams(),
+                      actuator=act, compiled=compiled)
+
+
+def build_law_params(s: Scenario) -> Any:
+    """The typed parameters of ``s.law`` with ``s.law_params`` and the bench's fields."""
+    cls = law_registry.get(s.law)
+    mode = ControlMode.INTEGRATED if s.mode is ControlMode.OFF else s.mode
+    return make_params(cls, s.law_params_dict(), mode=mode, T=s.control_period, disturbance=s.disturbance,
+                       model_terms=s.model_terms)
+
+
+def build_law(s: Scenario, *, compiled: bool | None = None) -> Law | None:
+    """The law of scenario ``s``, built and reset; None for ``mode = off`` (an OFF run calls no law)."""
+    if s.mode is ControlMode.OFF:
+        return None
+    law = law_registry.get(s.law)(build_law_params(s), law_context(s, compiled=compiled))
+    law.reset()
+    return law
+
+
+def law_parameter_names(name: str) -> list[str]:
+    """The ``law_params`` names of law ``name``."""
+    return param_names(law_registry.get(name))

@@ -287,7 +287,7 @@ def summarise(plan: Plan, rows: Mapping[str, Mapping[str, str]]) -> list[dict[st
         mapping = runs[0].scenario.to_mapping()
         ok = [rows[r.run_id] for r in runs if r.run_id in rows and rows[r.run_id].get('status') == 'ok']
         rec: dict[str, Any] = {'condition_id': cid, 'case': runs[0].case}
-        rec.update({k: mapping[k] for k in varied})
+        rec.update({k: runs[0].scenario.value(k) for k in varied})
         rec['in_grid'] = any(r.in_grid for r in runs)
         rec['n_seeds'] = len(runs)
         rec['n_ok'] = len(ok)

@@ -17,11 +17,11 @@ grid:
   mode: [off, integrated]
 cases:
   - {name: nominal}
-  - {name: inertia_minus20, model_inertia_scale: 0.8}
-  - {name: inertia_plus20, model_inertia_scale: 1.2}
-  - {name: restoring_minus20, model_restoring_scale: 0.8}
-  - {name: restoring_plus20, model_restoring_scale: 1.2}
-  - {name: damping_minus20, model_damping_scale: 0.8}
-  - {name: damping_plus20, model_damping_scale: 1.2}
+  - {name: inertia_minus20, law_params.model_inertia_scale: 0.8}
+  - {name: inertia_plus20, law_params.model_inertia_scale: 1.2}
+  - {name: restoring_minus20, law_params.model_restoring_scale: 0.8}
+  - {name: restoring_plus20, law_params.model_restoring_scale: 1.2}
+  - {name: damping_minus20, law_params.model_damping_scale: 0.8}
+  - {name: damping_plus20, law_params.model_damping_scale: 1.2}
   - {name: fin1_stuck, stuck_fin: 1}
 seeds: 2
