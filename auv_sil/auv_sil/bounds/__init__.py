@@ -8,10 +8,7 @@
 Both take a :class:`~auv_sil.scenario.Scenario` (condition and seed) and return a
 :class:`BoundResult`. Pure numpy/scipy/osqp, no rclpy.
 """
-try:
-    from auv_sil.bounds.causal import CausalParams, causal_bound
-except ImportError:  # TEMP
-    pass
+from auv_sil.bounds.causal import CausalParams, causal_bound
 from auv_sil.bounds.disturbance import BoundsError, OffRun, off_run
 from auv_sil.bounds.preview import PreviewParams, preview_bound, replay
 from auv_sil.bounds.result import BoundResult

@@ -23,8 +23,8 @@ Pure numpy/scipy, no rclpy. Three pieces, shared by the two bounds (``docs/bound
    heave force and the coupling of roll into sway and yaw act as in the plant.
    :func:`simulate` integrates one exactly for a piecewise-linear input (first-order hold).
 
-3. :class:`Resonator` and :func:`fit_resonator`: a second-order resonator driven by white
-   noise, d'' + 2 zeta w0 d' + w0^2 d = s w, fitted to the power spectrum of a disturbance
+3. :class:`Resonator` and :func:`fit_resonator`: a band-pass second-order resonator driven
+   by white noise, x'' + 2 zeta w0 x' + w0^2 x = s w, d = x', fitted to the power spectrum of a disturbance
    record (the causal bound's disturbance model, identified on OFF runs of other seeds).
 """
 from __future__ import annotations
@@ -230,31 +230,35 @@ def simulate(A: Array, B: Array, u: Array, dt: float) -> Array:
 
 @dataclass(frozen=True)
 class Resonator:
-    """d'' + 2 zeta w0 d' + w0^2 d = s w (w: unit white noise): PSD (one-sided, per Hz)
-    S(w) = 2 s^2 / ((w0^2 - w^2)^2 + (2 zeta w0 w)^2), variance s^2 / (4 zeta w0^3)."""
+    """A band-pass resonator: x'' + 2 zeta w0 x' + w0^2 x = s w (w: unit white noise), the
+    disturbance d = x' (no power at zero frequency, as a wave spectrum: a plain resonator's
+    flat low-frequency plateau would drive the slow pitch row ~20 times too hard).
+    One-sided PSD per Hz S(w) = 2 s^2 w^2 / ((w0^2 - w^2)^2 + (2 zeta w0 w)^2), variance
+    s^2 / (4 zeta w0)."""
 
     w0: float  # rad/s
     zeta: float
-    s: float  # N m s^-3/2 (input intensity)
+    s: float  # input intensity
 
     @property
     def variance(self) -> float:
-        return self.s * self.s / (4.0 * self.zeta * self.w0 ** 3)
+        return self.s * self.s / (4.0 * self.zeta * self.w0)
 
     def psd(self, w: Array) -> Array:
         """One-sided PSD per Hz at the angular frequencies ``w`` (rad/s)."""
         w = np.asarray(w, dtype=float)
-        return 2.0 * self.s ** 2 / ((self.w0 ** 2 - w * w) ** 2 + (2.0 * self.zeta * self.w0 * w) ** 2)
+        return 2.0 * self.s ** 2 * w * w / ((self.w0 ** 2 - w * w) ** 2 + (2.0 * self.zeta * self.w0 * w) ** 2)
 
     def matrices(self) -> tuple[Array, Array]:
-        """(A, B) of the state [d, d'] with the unit white-noise input."""
+        """(A, B) of the state [x, x' = d] with the unit white-noise input."""
         return (np.array([[0.0, 1.0], [-self.w0 ** 2, -2.0 * self.zeta * self.w0]]),
                 np.array([[0.0], [self.s]]))
 
 
-def fit_resonator(records: list[Array], dt: float, *, band: tuple[float, float] = (0.1, 6.0)) -> Resonator:
-    """The resonator whose PSD best fits (log least squares, within ``band`` rad/s) the mean
-    Welch PSD of the records (each sampled at ``dt``); its variance is then matched to the
+def fit_resonator(records: list[Array], dt: float, *, band: tuple[float, float] = (0.1, 6.0),
+                  floor: float = 0.01) -> Resonator:
+    """The resonator whose PSD best fits (log least squares, within ``band`` rad/s where the
+    PSD is above ``floor`` times its peak) the mean Welch PSD of the records (each sampled at ``dt``); its variance is then matched to the
     records' variance exactly."""
     if not records:
         raise BoundsError('fit_resonator: no records; allowed a list of >= 1 disturbance records')
@@ -268,12 +272,13 @@ def fit_resonator(records: list[Array], dt: float, *, band: tuple[float, float] 
     w = 2.0 * math.pi * f
     p = np.mean(psds, axis=0)
     sel = (w >= band[0]) & (w <= band[1]) & (p > 0)
+    sel &= p >= floor * np.max(p[sel])  # the spectrum's body: its far tails do not set zeta
     var = float(np.mean([np.var(r) for r in records]))
     w_peak = float(w[sel][np.argmax(p[sel])])
 
     def model(z: Array) -> Resonator:
         w0, zeta = math.exp(z[0]), math.exp(z[1])
-        return Resonator(w0, zeta, math.sqrt(var * 4.0 * zeta * w0 ** 3))
+        return Resonator(w0, zeta, math.sqrt(var * 4.0 * zeta * w0))
 
     def resid(z: Array) -> Array:
         return np.log(model(z).psd(w[sel])) - np.log(p[sel])
