@@ -194,7 +194,8 @@ def closed_loop_cov(d: LqgDesign, ap: AxisPlant) -> tuple[float, float, float]:
 def simulate_kf(d: LqgDesign, n: int, rng: np.random.Generator) -> tuple[Array, Array]:
     """Simulate the design model open loop (u = 0) with its own noise and run the stationary
     filter; returns the prediction errors x - z (n, 7) and the filtering errors x - x_k|k."""
-    L = np.linalg.cholesky(d.Qd + 1e-300 * np.eye(7) + np.diag(np.where(np.diag(d.Qd) == 0, 1e-300, 0)))
+    lam, V = np.linalg.eigh(0.5 * (d.Qd + d.Qd.T))  # Qd is singular (the servo state has no noise)
+    L = V * np.sqrt(np.clip(lam, 0.0, None))
     Rs = np.sqrt(np.diag(d.R))
     x, z = np.zeros(7), np.zeros(7)
     ep, ef = np.empty((n, 7)), np.empty((n, 7))

@@ -252,9 +252,9 @@ def solve_preview(off: OffRun, roll: AxisModel, pitch: AxisModel, L: Array, limi
     A = sp.vstack(rows, format='csc')
     solver = osqp.OSQP()
     solver.setup(P=P, q=qv, A=A, l=np.concatenate(lo), u=np.concatenate(hi), eps_abs=params.eps,
-                 eps_rel=params.eps, max_iter=params.max_iter, polish=True, verbose=False)
+                 eps_rel=params.eps, max_iter=params.max_iter, polishing=True, verbose=False)
     t0 = time.perf_counter()
-    res = solver.solve()
+    res = solver.solve(raise_error=False)
     solve_s = time.perf_counter() - t0
     status = str(res.info.status)
     if res.x is None or not np.all(np.isfinite(res.x)):
