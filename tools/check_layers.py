@@ -17,8 +17,8 @@ package            may import (first party)
 =================  =====================================================================
 
 Inside ``auv_sil`` the subpackages are layered too: ``sim`` (scenario, engine) imports
-no other subpackage; ``laws`` only ``sim``; ``analysis`` only ``sim`` and ``laws``;
-``sweeps`` those; ``graph`` those and ``sweeps`` (the campaign compares its bags with the
+no other subpackage; ``analysis`` only ``sim``; ``bounds`` (the best achievable) ``sim``
+and ``analysis``; ``sweeps`` those; ``graph`` those and ``sweeps`` (the campaign compares its bags with the
 in-process experiment); ``cli`` anything, and nothing imports ``cli``.
 
 Third-party rules: ``rclpy`` (and the ROS message packages) never in a pure core (every
@@ -59,11 +59,11 @@ ALLOWED: dict[str, set[str]] = {
 #: ``auv_sil.errors`` and the public API ``auv_sil/__init__``, which anything may import).
 SIL_ALLOWED: dict[str, set[str]] = {
     'sim': set(),
-    'laws': {'sim'},
-    'analysis': {'sim', 'laws'},
-    'sweeps': {'sim', 'laws', 'analysis'},
-    'graph': {'sim', 'laws', 'analysis', 'sweeps'},  # the campaign's engine check runs the experiment
-    'cli': {'sim', 'laws', 'analysis', 'graph', 'sweeps'},
+    'analysis': {'sim'},
+    'bounds': {'sim', 'analysis'},  # the best achievable: perfect-preview and causal bounds
+    'sweeps': {'sim', 'analysis', 'bounds'},
+    'graph': {'sim', 'analysis', 'bounds', 'sweeps'},  # the campaign's engine check runs the experiment
+    'cli': {'sim', 'analysis', 'bounds', 'graph', 'sweeps'},
 }
 
 #: Modules that talk to ROS (nodes and the I/O layer); everything else is a pure core.
