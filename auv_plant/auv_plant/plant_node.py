@@ -52,6 +52,7 @@ from auv_io.errors import ParamError, StartupError
 from auv_io.lifecycle import run_node, stop_requested
 from auv_io.params import declare, declare_field, parse_counts
 from auv_io.spin import LeanSpinner, StampClock, wait_for_matches
+from auv_io.status import status
 
 __all__ = ['PlantNode', 'main']
 
@@ -290,18 +291,17 @@ class PlantNode:
                 k += 1
                 if self.progress_s > 0 and k * tc >= next_progress - 1e-12:
                     wall = time.monotonic() - wall0
-                    print(f'PROGRESS sim_s={k * tc:.3f} wall_s={wall:.3f} rtf={k * tc / max(wall, 1e-9):.3f}',
-                          flush=True)
+                    status(f'PROGRESS sim_s={k * tc:.3f} wall_s={wall:.3f} rtf={k * tc / max(wall, 1e-9):.3f}')
                     next_progress += self.progress_s
             # The final state t_N, so that the record covers the whole duration.
             self.publish_state(k * tc_ns)
             wall = time.monotonic() - wall0
         except KeyboardInterrupt:
             wall = time.monotonic() - wall0
-            print(f'STOPPED steps={k} sim_s={k * tc:.3f} (stop signal)', flush=True)
+            status(f'STOPPED steps={k} sim_s={k * tc:.3f} (stop signal)')
             return 0
-        print(f'DONE steps={k} sim_s={k * tc:.3f} wall_s={wall:.3f} rtf={k * tc / max(wall, 1e-9):.3f} '
-              f'cpu_s={time.process_time() - self._cpu0:.3f}', flush=True)
+        status(f'DONE steps={k} sim_s={k * tc:.3f} wall_s={wall:.3f} rtf={k * tc / max(wall, 1e-9):.3f} '
+               f'cpu_s={time.process_time() - self._cpu0:.3f}')
         return 0
 
 def main(args: list[str] | None = None) -> int:

@@ -40,6 +40,7 @@ from auv_io.errors import ParamError
 from auv_io.lifecycle import run_node, stop_requested
 from auv_io.params import declare, declare_clock_source, parse_topic_types
 from auv_io.spin import LeanSpinner, spin_until_quiet, StampClock
+from auv_io.status import status
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
@@ -218,7 +219,7 @@ class RecorderNode:
     def announce(self) -> None:
         """The ``READY`` line: every subscription exists (the runner starts the others on it)."""
         live = f' live={self.live.url}' if self.live is not None else ''
-        print(f'READY recorder {len(self.topics)} topics{live}', flush=True)
+        status(f'READY recorder {len(self.topics)} topics{live}')
 
     def run(self) -> int:
         self.announce()
@@ -263,8 +264,8 @@ class RecorderNode:
         for topic in missing:
             self.node.get_logger().error(self.ledger.describe(topic, count_before_first=before))
         counts = ','.join(f'{t}:{n}' for t, n in written.items())
-        print(f'CLOSED recorder messages={total} last_stamp_s={self.last_ns * 1e-9:.3f} '
-              f'missing={sum(missing.values())} counts={counts}', flush=True)
+        status(f'CLOSED recorder messages={total} last_stamp_s={self.last_ns * 1e-9:.3f} '
+               f'missing={sum(missing.values())} counts={counts}')
 
 
 def main(args: list[str] | None = None) -> int:

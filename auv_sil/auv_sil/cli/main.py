@@ -202,6 +202,15 @@ def _print_progress(prefix: str):
     return progress
 
 
+def run_summary_line(run) -> str:
+    """The last line of ``sil run`` and ``sil replay``: the RTF is the lockstep's (simulated
+    time over the wall time of the stepping alone); the whole wall time, start-up and
+    shut-down included, is said apart (issue 24: one line gave the one with the RTF of the other)."""
+    return (f'{run.status}: {run.sim_s:.2f} s simulated in {run.lockstep_wall_s:.2f} s of lockstep '
+            f'(RTF {run.rtf:.2f}); {run.wall_s:.1f} s wall with start-up and shut-down; bag {run.bag}'
+            + (f'; {run.reason}' if run.reason else ''))
+
+
 def cmd_run(args: argparse.Namespace) -> int:
     """One scenario through the node graph."""
     from auv_sil.analysis.results import format_tables, write_csv
@@ -225,8 +234,7 @@ def cmd_run(args: argparse.Namespace) -> int:
         st = row.stats
         print(f'roll var {st.roll_var_deg2:.6g} deg^2 (std {st.roll_std_deg:.4g} deg), pitch var '
               f'{st.pitch_var_deg2:.6g} deg^2 (std {st.pitch_std_deg:.4g} deg) over t >= {s.statistics_from_s:g} s')
-    print(f'{run.status}: {run.sim_s:.2f} s simulated in {run.wall_s:.1f} s wall (RTF {run.rtf:.2f}); bag {bag}'
-          + (f'; {run.reason}' if run.reason else ''))
+    print(run_summary_line(run))
     return 0 if run.status == 'ok' else 1
 
 
@@ -278,7 +286,8 @@ def cmd_campaign(args: argparse.Namespace) -> int:
 
     def finished(i: int, s, run) -> None:
         done[i] = graph_row(run)
-        print(f'{prefix(i, s)} {run.status}: {run.sim_s:.1f} s sim in {run.wall_s:.1f} s wall, RTF {run.rtf:.2f}'
+        print(f'{prefix(i, s)} {run.status}: {run.sim_s:.1f} s sim in {run.lockstep_wall_s:.1f} s of lockstep, '
+              f'RTF {run.rtf:.2f} ({run.wall_s:.1f} s wall with start-up)'
               + (f' ({run.reason})' if run.reason else ''), flush=True)
         part = [done[k] for k in sorted(done)]
         rows_with_efficiency(part)
@@ -349,6 +358,7 @@ def cmd_replay(args: argparse.Namespace) -> int:
     from auv_sil.graph.replay import parse_node_params, run_replay
     from auv_sil.analysis.provenance import bag_root
     from auv_sil.analysis.results import write_csv
+    from auv_sil.graph.campaign import graph_row
     from auv_sil.graph.runner import RunFailed
 
     out = pathlib.Path(args.out)
@@ -373,8 +383,7 @@ def cmd_replay(args: argparse.Namespace) -> int:
     if w is not None:
         print(f'/waves/wrench: {w.n_equal} of {w.n_b} replayed payloads identical to the recorded ones'
               + ('' if w.first_difference_s is None else f'; first difference at t = {w.first_difference_s:.3f} s'))
-    print(f'{run.status}: {run.sim_s:.2f} s simulated in {run.wall_s:.1f} s wall (RTF {run.rtf:.2f}); bag {run.bag}'
-          + (f'; {run.reason}' if run.reason else ''))
+    print(run_summary_line(run))
     if run.status != 'ok':
         print(f'ERROR: replay failed: {run.reason}', file=sys.stderr)
         return 1
@@ -415,14 +424,17 @@ def _play_live(args: argparse.Namespace) -> int:
     from auv_recorder.live import LiveError, LiveServer, check_live_options
     from auv_sil.graph.replay import serve_bag
 
+    from auv_bag import BagReader
+
     try:
         check_live_options(args.live_port, args.live_decimate)
+        BagReader(args.bag)  # a missing or unreadable bag: one line before a server starts
         with LiveServer(host=args.live_host, port=args.live_port, decimate=args.live_decimate,
                         name='auv_sil play') as server:
             print(f'live view: {server.url} (Foxglove: Open connection, Foxglove WebSocket)', flush=True)
             res = serve_bag(args.bag, server, rate=args.rate, topics=args.topics, delay_s=args.delay,
                             wait_subscribers=args.wait_subscribers, wait_timeout_s=args.wait_timeout)
-    except (LiveError, *_bag_error_types()) as err:
+    except (LiveError, *USER_ERRORS) as err:  # a port in use, a missing or bad bag: one line
         print(f'ERROR: {err}', file=sys.stderr)
         return 2
     print(f'served {res.messages} messages on {len(res.sent)} topics, {res.bag_span_s:.3f} s of the bag in '

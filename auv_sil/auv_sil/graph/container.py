@@ -49,6 +49,7 @@ from auv_io.errors import ParamError, StartupError
 from auv_io.intra import wire
 from auv_io.lifecycle import drain_publishers, init_process, run_profiled, stop_requested
 from auv_io.spin import LeanSpinner, spin_until_quiet
+from auv_io.status import status
 
 __all__ = ['ROLES', 'DEFAULT_ROLES', 'NO_INTRA', 'parse_roles', 'main']
 
@@ -123,7 +124,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             spinner.between_waits(rec.housekeeping)  # it paces itself (0.1 s adapt, 1 s lockstep)
             rec.announce()
         wired = f' intra_process={",".join(sorted(bus.topics))}' if bus is not None and bus.topics else ''
-        print(f'READY graph_container {" ".join(roles)}{wired}', flush=True)
+        status(f'READY graph_container {" ".join(roles)}{wired}')
         def drive() -> int:
             if 'plant' in apps:
                 return int(apps['plant'].run())

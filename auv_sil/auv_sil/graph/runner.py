@@ -42,6 +42,7 @@ from auv_plant.sensing import SensingParams, SensorMode, sensing_fields
 from auv_waves.params import WaveParams
 from auv_io.contract import OPTIONAL_TOPICS
 from auv_io.dds_profile import use_bench_dds_profile
+from auv_io.status import STATUS_FD_ENV, parse_fields
 
 from auv_core.spec import Spec, check_value
 
@@ -142,6 +143,9 @@ class GraphRun:
     noticed_at: float | None = None  # time.monotonic() when the runner noticed the failure (None: ok)
     #: published samples the recorder knows are not in the bag (its CLOSED line; None: no such line)
     missing: int | None = None
+    #: wall time of the lockstep alone (the plant's last PROGRESS or DONE line), s: ``rtf`` is
+    #: ``sim_s / lockstep_wall_s``; ``wall_s`` also holds the start-up and the shut-down
+    lockstep_wall_s: float = 0.0
 
 
 # ---------------------------------------------------------------------- configuration
@@ -306,9 +310,7 @@ def graph_env(domain: int, network: bool) -> dict[str, str]:
     return env
 
 
-def _line_fields(text: str) -> dict[str, str]:
-    """The ``key=value`` fields of a node's status line (``DONE steps=... rtf=...``)."""
-    return dict(kv.split('=', 1) for kv in text.split()[1:] if '=' in kv)
+_line_fields = parse_fields  # the ``key=value`` fields of a node's status line
 
 
 def _bag_complete(state: dict) -> int | None:
@@ -347,31 +349,49 @@ _PREEXEC = _parent_death_signal()
 
 
 class _Child:
-    """One node process with its output captured to a log file (and stdout lines parsed)."""
+    """One node process: its stdout and stderr (logs) go to a log file, and its status lines
+    (``auv_io.status``) come on a pipe of their own, which no log line can reach (issue 24:
+    a log line torn into a ``PROGRESS`` line corrupted a run's result)."""
 
     def __init__(self, role: str, argv: list[str], env: dict[str, str], log_path: pathlib.Path,
                  on_line: Callable[[str, str], None]) -> None:
         self.role = role
         self.log = log_path.open('w')
+        read_fd, write_fd = os.pipe()
+        env = {**env, STATUS_FD_ENV: str(write_fd)}
         # own session (a Ctrl-C in the terminal reaches the runner only, which stops the
         # nodes in order); SIGTERM to the node if the runner itself is killed
-        self.proc = subprocess.Popen(argv, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
-                                     stdin=subprocess.DEVNULL, text=True, bufsize=1, start_new_session=True,
-                                     preexec_fn=_PREEXEC)
+        try:
+            self.proc = subprocess.Popen(argv, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                                         stdin=subprocess.DEVNULL, text=True, bufsize=1, start_new_session=True,
+                                         preexec_fn=_PREEXEC, pass_fds=(write_fd,))
+        except BaseException:
+            os.close(read_fd)
+            raise
+        finally:
+            os.close(write_fd)  # the child holds the only write end: EOF when it exits
         self.last_error = ''
         self.signalled = False
-        self._thread = threading.Thread(target=self._pump, args=(on_line,), daemon=True)
+        self._thread = threading.Thread(target=self._pump, daemon=True)
         self._thread.start()
+        self._status_thread = threading.Thread(target=self._pump_status, args=(read_fd, on_line), daemon=True)
+        self._status_thread.start()
 
-    def _pump(self, on_line: Callable[[str, str], None]) -> None:
+    def _pump(self) -> None:
+        """The logs: to the log file; the last error line is kept for the failure reason."""
         assert self.proc.stdout is not None
         for line in self.proc.stdout:
             self.log.write(line)
             text = line.strip()
             if text.startswith('ERROR') or '[ERROR]' in text or 'Error' in text:
                 self.last_error = text
-            on_line(self.role, text)
         self.log.flush()
+
+    def _pump_status(self, read_fd: int, on_line: Callable[[str, str], None]) -> None:
+        """The status lines, each whole (one atomic write by the child)."""
+        with os.fdopen(read_fd, 'r', encoding='utf-8', errors='replace') as fh:
+            for line in fh:
+                on_line(self.role, line.strip())
 
     def interrupt(self, sig: int = signal.SIGINT) -> None:
         """Signal the process (group) once, without waiting."""
@@ -391,6 +411,7 @@ class _Child:
                     os.killpg(self.proc.pid, signal.SIGKILL)
                 self.proc.wait(timeout=10.0)
         self._thread.join(timeout=5.0)
+        self._status_thread.join(timeout=5.0)
         self.log.close()
         return self.proc.returncode
 
@@ -450,24 +471,35 @@ def run_graph(s: Scenario, bag_dir: pathlib.Path, options: GraphOptions | None =
     stuck: list[str] = []  # the responder killed after the stop grace (at most one: status was ok)
 
     def on_line(role: str, text: str) -> None:
+        try:
+            take_status(role, text)
+        except ValueError:  # a malformed status line is ignored, never half-applied
+            pass
+
+    def take_status(role: str, text: str) -> None:
         if role == rec_role and text.startswith('READY recorder'):
             state['ready'] = True
-        elif role == rec_role and text.startswith('CLOSED'):
-            state['closed'] = True
+        elif role == rec_role and text.startswith('CLOSED recorder'):
             fields = _line_fields(text)
+            counts = {t: int(n) for t, _, n in (e.rpartition(':') for e in fields.get('counts', '').split(',') if e)}
+            state['closed'] = True
             if fields.get('missing', '').isdigit():
                 state['missing'] = int(fields['missing'])
-            with contextlib.suppress(ValueError):
-                state['counts'] = {t: int(n) for t, _, n in
-                                   (e.rpartition(':') for e in fields.get('counts', '').split(',') if e)}
-        elif role == driver and (text.startswith('PROGRESS') or text.startswith('DONE')):
+            state['counts'] = counts
+        elif role == driver and (text.startswith('PROGRESS ') or text.startswith('DONE ')):
             fields = _line_fields(text)
-            state['sim'], state['wall'], state['rtf'] = (float(fields.get(k, 0.0)) for k in ('sim_s', 'wall_s', 'rtf'))
-            if 'cpu_s' in fields:
-                cpu[driver] = float(fields['cpu_s'])
-            state['done'] = text.startswith('DONE')
-            if state['done'] and fields.get('steps', '').isdigit():
-                state['steps'] = int(fields['steps'])
+            sim, wall, rtf = (float(fields[k]) for k in ('sim_s', 'wall_s', 'rtf'))
+            if not all(map(math.isfinite, (sim, wall, rtf))):
+                raise ValueError(text)
+            done = text.startswith('DONE ')
+            steps = int(fields['steps']) if done else None
+            cpu_s = float(fields['cpu_s']) if 'cpu_s' in fields else None
+            state['sim'], state['wall'], state['rtf'] = sim, wall, rtf
+            if cpu_s is not None:
+                cpu[driver] = cpu_s
+            state['done'] = done
+            if done:
+                state['steps'] = steps
             if progress is not None:
                 progress(state['sim'], state['wall'], state['rtf'])
 
@@ -578,7 +610,8 @@ def run_graph(s: Scenario, bag_dir: pathlib.Path, options: GraphOptions | None =
     wall = time.monotonic() - t0
     run = GraphRun(scenario=s, bag=bag_dir, status=status, reason=reason, wall_s=wall, sim_s=state['sim'],
                    rtf=state['rtf'], exit_codes={r: c.proc.returncode for r, c in children.items()},
-                   noticed_at=noticed[0] if noticed else None, cpu_s=cpu, missing=state['missing'])
+                   noticed_at=noticed[0] if noticed else None, cpu_s=cpu, missing=state['missing'],
+                   lockstep_wall_s=state['wall'])
     if interrupted:
         raise KeyboardInterrupt(reason)
     return run
