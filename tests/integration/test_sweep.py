@@ -332,7 +332,9 @@ def test_ctrl_c_keeps_the_finished_rows_and_a_rerun_completes_the_sweep(tmp_path
             os.killpg(proc.pid, signal.SIGKILL)
             proc.wait()
     assert proc.returncode == 130, (stdout, stderr)
-    assert 'ERROR: interrupted' in stderr and 'the same command again runs the other' in stderr
+    # one line only: no worker's KeyboardInterrupt traceback (issue 24, bug 4: 73 lines)
+    assert stderr.strip().splitlines() == [stderr.strip()] and stderr.startswith('ERROR: interrupted'), stderr
+    assert 'the same command again runs the other' in stderr
     kept = read_rows(out / 'runs.csv')
     assert 2 <= len(kept) < 20 and len(_data_lines(out / 'runs.csv')) == len(kept)
     assert len({r['run_id'] for r in kept}) == len(kept) and all(r['status'] == 'ok' for r in kept)
@@ -430,3 +432,93 @@ def test_a_sweep_runs_an_installed_law_by_name_and_grids_over_its_law_params(cli
     assert by[(6.0, 'INTEGRATED')] != by[(2.0, 'INTEGRATED')]
     summary = (tmp_path / 'o' / 'summary.csv').read_text().splitlines()[0]
     assert 'law_params.k_rate_roll' in summary
+
+
+# ---------------------------------------------------------------------- a lost scheduler (issue 24, bug 5)
+def _start_dask_cluster(tmp_path: pathlib.Path, *extra: str) -> tuple[list[subprocess.Popen], str]:
+    """`dask scheduler` (127.0.0.1, a free port) and one `dask worker` process of one thread."""
+    import json
+
+    dask_cli = pathlib.Path(sys.executable).with_name('dask')
+    sched_file = tmp_path / 'scheduler.json'
+    procs = [subprocess.Popen([str(dask_cli), 'scheduler', '--host', '127.0.0.1', '--port', '0', '--no-dashboard',
+                               '--scheduler-file', str(sched_file), *extra], stdout=subprocess.DEVNULL,
+                              stderr=subprocess.DEVNULL)]
+    deadline = time.monotonic() + 60
+    while not sched_file.exists() or not sched_file.read_text().strip():
+        assert procs[0].poll() is None and time.monotonic() < deadline, 'dask scheduler did not start'
+        time.sleep(0.1)
+    address = json.loads(sched_file.read_text())['address']
+    procs.append(subprocess.Popen([str(dask_cli), 'worker', address, '--nworkers', '1', '--nthreads', '1',
+                                   '--no-dashboard', *extra], stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL))
+    return procs, address
+
+
+def _stop(procs: list[subprocess.Popen]) -> None:
+    for p in reversed(procs):
+        if p.poll() is None:
+            p.terminate()
+        try:
+            p.wait(timeout=30)
+        except subprocess.TimeoutExpired:
+            p.kill()
+            p.wait()
+
+
+def test_a_lost_scheduler_is_not_failed_runs_and_the_resume_duplicates_none(tmp_path):
+    """The scheduler is killed after the first row: one line saying the cluster was lost and
+    how many runs remain, exit 3, no row for a run that did not finish; the resume on a
+    LocalCluster completes the sweep with one row per run (it wrote 14 `failed` rows, two
+    tracebacks and exit 1; the resume then appended the 14 again: 32 rows for 18 runs)."""
+    spec = _write(tmp_path / 'spec.yaml', {'base': LONGER, 'seeds': 1, 'grid': {
+        'encounter_deg': [30.0, 60.0, 90.0, 120.0, 150.0], 'mode': ['off', 'integrated']}})
+    out = tmp_path / 'sweep'
+    procs, address = _start_dask_cluster(tmp_path)
+    try:
+        cmd = [sys.executable, '-m', 'auv_sil.cli', 'sweep', str(spec), '--out', str(out), '--no-plots']
+        proc = subprocess.Popen(cmd + ['--scheduler', address, '--timeout', '5'], stdout=subprocess.PIPE,
+                                stderr=subprocess.PIPE, text=True)
+        try:
+            deadline = time.monotonic() + 120
+            while len(_data_lines(out / 'runs.csv')) < 1:
+                assert proc.poll() is None, proc.communicate()
+                assert time.monotonic() < deadline, 'no row written in 120 s'
+                time.sleep(0.05)
+            procs[0].kill()  # the scheduler
+            procs[0].wait(timeout=10)
+            stdout, stderr = proc.communicate(timeout=120)
+        finally:
+            if proc.poll() is None:
+                proc.kill()
+                proc.wait()
+    finally:
+        _stop(procs)
+    assert proc.returncode == 3, (stdout, stderr)
+    lines = stderr.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith('ERROR: lost the Dask scheduler'), stderr
+    kept = read_rows(out / 'runs.csv')
+    assert kept and all(r['status'] == 'ok' for r in kept), [r['reason'] for r in kept]
+    assert f'{10 - len(kept)} of 10 runs did not finish' in lines[0] and 'Traceback' not in stdout
+    again = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+    assert again.returncode == 0, again.stderr
+    assert f'skipped {len(kept)} already in' in again.stdout
+    rows = read_rows(out / 'runs.csv')
+    assert len(rows) == 10 and len({r['run_id'] for r in rows}) == 10 and all(r['status'] == 'ok' for r in rows)
+
+
+def test_a_failed_run_that_runs_again_replaces_its_row(tmp_path):
+    """A run's failed row and its later ok row: one row, the ok one (the resume appended it,
+    so a run had two rows); a file that holds two rows of a run is repaired on opening."""
+    cols = run_columns()
+    log = RunLog(tmp_path / 'runs.csv', cols)
+    log.append([{'run_id': 'a', 'status': 'ok', 'wall_s': 1.0}, {'run_id': 'b', 'status': 'failed', 'reason': 'x'}])
+    log.append([{'run_id': 'b', 'status': 'ok', 'wall_s': 2.0}])
+    rows = read_rows(tmp_path / 'runs.csv')
+    assert [(r['run_id'], r['status']) for r in rows] == [('a', 'ok'), ('b', 'ok')]
+    with (tmp_path / 'runs.csv').open('a') as fh:  # an old file: a run's failed and ok rows
+        fh.write(','.join('c' if c == 'run_id' else ('failed' if c == 'status' else '') for c in cols) + '\n')
+        fh.write(','.join('c' if c == 'run_id' else ('ok' if c == 'status' else '') for c in cols) + '\n')
+    assert len(read_rows(tmp_path / 'runs.csv')) == 4
+    RunLog(tmp_path / 'runs.csv', cols)
+    rows = read_rows(tmp_path / 'runs.csv')
+    assert [(r['run_id'], r['status']) for r in rows] == [('a', 'ok'), ('b', 'ok'), ('c', 'ok')]

@@ -4,7 +4,10 @@ and ``sil sweep-table DIR [--markdown]``: its summary as a table (:mod:`auv_sil.
 Bad input (the spec, a scenario field, too many runs without ``--yes``, an unreachable
 scheduler, a folder that is not a sweep's) gets one line ``ERROR: ...`` and exit code 2
 before any run starts. Ctrl-C (or SIGTERM) stops the sweep with exit code 130; the rows
-written so far stay, and the same command again runs only the rest.
+written so far stay, and the same command again runs only the rest. A scheduler lost
+mid-sweep is one line and exit code 3: the runs that did not finish are not written (they
+did not fail), and the same command again runs them. Dask's own log records go to
+``DIR/dask.log``.
 """
 from __future__ import annotations
 
@@ -101,10 +104,39 @@ def _interruptible() -> Iterator[None]:
         signal.signal(signal.SIGTERM, old_term)
 
 
+@contextlib.contextmanager
+def _dask_logs_to(path: pathlib.Path) -> Iterator[None]:
+    """Dask's own log records (a lost scheduler's reconnect attempts and their tracebacks, a
+    worker's restart) go to ``path``, not to the terminal: the sweep says what happened in
+    one line of its own, and the details stay in the file."""
+    import logging
+
+    path.parent.mkdir(parents=True, exist_ok=True)
+    handler = logging.FileHandler(path)
+    handler.setFormatter(logging.Formatter('%(asctime)s %(name)s %(levelname)s %(message)s'))
+    import distributed  # noqa: F401 - its import configures its loggers (a handler each)
+
+    saved = {}
+    names = {'distributed', 'tornado', 'asyncio'} | {
+        n for n in logging.root.manager.loggerDict if n.split('.')[0] in ('distributed', 'tornado')}
+    for name in sorted(names):
+        logger = logging.getLogger(name)
+        saved[name] = (logger.handlers[:], logger.propagate)
+        logger.handlers = [handler]
+        logger.propagate = False
+    try:
+        yield
+    finally:
+        for name, (handlers, propagate) in saved.items():
+            logger = logging.getLogger(name)
+            logger.handlers, logger.propagate = handlers, propagate
+        handler.close()
+
+
 def cmd_sweep(args: argparse.Namespace) -> int:
     """Run a sweep spec; print the plan, progress and where the results are."""
     from auv_sil.sim.scenario import ScenarioError
-    from auv_sil.sweeps.sweep import RunLog, connect, finish, run_columns, run_sweep
+    from auv_sil.sweeps.sweep import ClusterLost, RunLog, connect, finish, run_columns, run_sweep
     from auv_sil.sweeps.spec import MAX_RUNS_WITHOUT_YES, load_spec, plan as make_plan
 
     out = pathlib.Path(args.out)
@@ -143,6 +175,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
         try:
             with _interruptible(), contextlib.ExitStack() as stack:
                 stack.callback(printer.close)
+                stack.enter_context(_dask_logs_to(out / 'dask.log'))
                 try:
                     client = stack.enter_context(connect(args.scheduler, n_workers=args.workers,
                                                               timeout_s=args.timeout))
@@ -152,6 +185,10 @@ def cmd_sweep(args: argparse.Namespace) -> int:
                 workers = len(client.scheduler_info().get('workers', {}))
                 print(f'sweep: {workers} workers on {args.scheduler or "a LocalCluster"}', flush=True)
                 result = run_sweep(plan, out, client, progress=printer)
+        except ClusterLost as err:
+            printer.close()
+            print(f'ERROR: {err}', file=sys.stderr)
+            return 3
         except KeyboardInterrupt:
             printer.close()
             rows, _ = finish(plan, out)

@@ -13,9 +13,13 @@ Results:
 - ``DIR/runs.csv``: one row per run, appended by this process (the only writer) as each
   task finishes: one ``write`` of the task's complete lines, then ``fsync``. A crash or a
   kill leaves at most a partial last line, which the next sweep cuts off before it appends.
-  Nothing already written is rewritten (except once, when the columns change: the file is
-  then rewritten to a temporary file and renamed over, rows unchanged). Floats are written
-  with ``repr``, so they read back bit for bit.
+  Nothing already written is rewritten, except by a whole-file rewrite (a temporary file
+  renamed over) in two cases: the columns change (rows unchanged), or a run whose row says
+  ``failed`` runs again (its row is replaced, so a run has one row; a file that holds two
+  rows of a run is repaired so on opening). Floats are written with ``repr``, so they read
+  back bit for bit.
+- A run that never finished (the scheduler was lost, the sweep interrupted) gets no row:
+  :class:`ClusterLost` says how many remain, and the same command again runs them.
 - ``DIR/summary.csv``: one row per condition of the spec (a whole-file rewrite, atomic by
   rename): mean variances, rms, and the mean efficiency with its 95 % confidence interval
   across seeds (Student t, :func:`mean_ci`).
@@ -39,10 +43,12 @@ import logging
 import math
 import os
 import pathlib
+import signal
 import socket
 import threading
 import time
 from collections.abc import Callable, Iterator, Mapping, Sequence
+from concurrent.futures import CancelledError
 from dataclasses import asdict, dataclass, fields
 from typing import Any
 
@@ -50,7 +56,7 @@ from auv_sil.sim.scenario import Scenario
 from auv_sil.sim.stats import RunStats, efficiency_pct
 from auv_sil.sweeps.spec import Batch, Plan, SpecError
 
-__all__ = ['SweepError', 'Progress', 'SweepResult', 'RunLog', 'connect', 'run_sweep', 'run_batch',
+__all__ = ['SweepError', 'ClusterLost', 'Progress', 'SweepResult', 'RunLog', 'connect', 'run_sweep', 'run_batch',
            'summarise', 'write_summary', 'finish', 'mean_ci', 'read_rows', 'STAT_COLUMNS', 'SUMMARY_STATS']
 
 STAT_COLUMNS = ['roll_var_deg2', 'pitch_var_deg2', 'roll_efficiency_pct', 'pitch_efficiency_pct',
@@ -67,6 +73,16 @@ CI_LEVEL = 0.95
 
 class SweepError(SpecError):
     """The sweep cannot start or go on (one line): unreachable scheduler, unreadable results."""
+
+
+class ClusterLost(SweepError):
+    """The client lost its scheduler mid-sweep: the runs in flight did not fail, they did
+    not finish. Nothing was written for them; ``remaining`` runs are still to do."""
+
+    def __init__(self, message: str, *, remaining: int, written: int) -> None:
+        super().__init__(message)
+        self.remaining = remaining
+        self.written = written
 
 
 def scenario_columns() -> list[str]:
@@ -155,6 +171,7 @@ class RunLog:
         self.columns = list(columns)
         self.cut_bytes = 0  # bytes of a partial last line cut off on opening
         self.rows: dict[str, dict[str, str]] = {}  # run_id -> latest row (an ok row wins)
+        self._order: list[str] = []  # run ids in file order (one row each)
         self._open()
 
     def _open(self) -> None:
@@ -175,16 +192,20 @@ class RunLog:
         if 'run_id' not in header:
             raise SweepError(f'{self.path} is not a sweep runs.csv (no run_id column); '
                              f'choose another --out')
-        rows = [r for r in reader if None not in r]
+        rows = [r for r in reader if None not in r and r.get('run_id')]
         for r in rows:
             self._keep(r)
         if header != self.columns:
             # Columns changed (a new scenario field): rewrite once with the union, rows unchanged.
             self.columns = self.columns + [c for c in header if c not in self.columns]
             self._write_whole(rows)
+        if len(self._order) < len(rows):  # two rows of a run (a failed one rerun): keep one
+            self._write_whole([self.rows[rid] for rid in self._order])
 
     def _keep(self, r: dict[str, str]) -> None:
         old = self.rows.get(r['run_id'])
+        if old is None:
+            self._order.append(r['run_id'])
         if old is None or old.get('status') != 'ok':  # the first ok row stays the run's row
             self.rows[r['run_id']] = r
 
@@ -211,13 +232,17 @@ class RunLog:
         new = [r for r in records if not self.done(str(r['run_id']))]
         if not new:
             return []
+        text_rows = [dict(zip(self.columns, (_fmt(r.get(c)) for c in self.columns))) for r in new]
+        if any(r['run_id'] in self.rows for r in text_rows):
+            # a run that has a (failed) row ran again: its row is replaced, never doubled
+            for r in text_rows:
+                self._keep(r)
+            self._write_whole([self.rows[rid] for rid in self._order])
+            return [str(r['run_id']) for r in new]
         buf = io.StringIO()
         w = csv.writer(buf, lineterminator='\n')
-        text_rows = []
-        for r in new:
-            cells = [_fmt(r.get(c)) for c in self.columns]
-            w.writerow(cells)
-            text_rows.append(dict(zip(self.columns, cells)))
+        for r in text_rows:
+            w.writerow([r[c] for c in self.columns])
         data = buf.getvalue().encode()
         fd = os.open(self.path, os.O_WRONLY | os.O_APPEND)
         try:
@@ -358,8 +383,18 @@ def connect(scheduler: str | None = None, *, n_workers: int | None = None,
         return
     n = n_workers or os.cpu_count() or 1
     # Localhost only, on free ports (the scheduler's HTTP server always starts: port 0, not 8787).
-    cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host='127.0.0.1',
-                           scheduler_port=0, dashboard_address='127.0.0.1:0', silence_logs=logging.ERROR)
+    # The worker processes start with SIGINT ignored (a disposition that survives exec, and
+    # Python then installs no KeyboardInterrupt handler of its own): a Ctrl-C in the terminal
+    # reaches the whole process group, and only this process acts on it, closing the cluster
+    # in order. Else every worker prints its own KeyboardInterrupt tracebacks (issue 24).
+    in_main = threading.current_thread() is threading.main_thread()
+    old_int = signal.signal(signal.SIGINT, signal.SIG_IGN) if in_main else None
+    try:
+        cluster = LocalCluster(n_workers=n, threads_per_worker=1, processes=True, host='127.0.0.1',
+                               scheduler_port=0, dashboard_address='127.0.0.1:0', silence_logs=logging.ERROR)
+    finally:
+        if in_main:
+            signal.signal(signal.SIGINT, old_int)
     client = Client(cluster, set_as_default=False)
     try:
         yield client
@@ -445,15 +480,27 @@ def finish(plan: Plan, out_dir: pathlib.Path | str, log: RunLog | None = None
     return rows, summary
 
 
+def _scheduler_lost(client: Any, err: BaseException) -> bool:
+    """True if ``err`` says the connection to the scheduler is gone (not that a run failed)."""
+    from distributed.comm.core import CommClosedError
+
+    if isinstance(err, (CommClosedError, CancelledError)):
+        return True
+    return getattr(client, 'status', 'running') not in ('running', 'connecting')
+
+
 def run_sweep(plan: Plan, out_dir: pathlib.Path | str, client: Any, *,
               progress: Callable[[Progress], None] | None = None,
               stop: threading.Event | None = None) -> SweepResult:
     """Run the plan's missing runs on ``client``; append them to ``out_dir/runs.csv``, write
     ``summary.csv``. ``stop``: set it to end early (the runs in flight are cancelled; the
     finished ones are kept). On KeyboardInterrupt the runs in flight are cancelled and it
-    propagates (the written rows stay; :func:`finish` writes the summary of them)."""
+    propagates (the written rows stay; :func:`finish` writes the summary of them). If the
+    client loses its scheduler, the runs that did not finish are not written (they did not
+    fail) and :class:`ClusterLost` is raised after the summary of the finished ones is written."""
     from distributed import as_completed
 
+    lost = False
     out_dir = pathlib.Path(out_dir)
     log = RunLog(out_dir / 'runs.csv', run_columns())
     payloads, skipped = _pending(plan, log)
@@ -476,7 +523,16 @@ def run_sweep(plan: Plan, out_dir: pathlib.Path | str, client: Any, *,
             batch = p['batch']
             try:
                 records = fut.result()
+            except CancelledError:
+                # This sweep cancels nothing while it waits: a cancelled task means the client
+                # lost its scheduler (it cancels every future when it cannot reconnect). Those
+                # runs did not fail; they are not written, and a rerun does them.
+                lost = True
+                break
             except Exception as err:  # noqa: BLE001 - e.g. KilledWorker after repeated deaths
+                if _scheduler_lost(client, err):
+                    lost = True
+                    break
                 reason = f'{type(err).__name__}: {err}'.replace('\n', ' ')[:500]
                 records = [{'run_id': rid, 'status': 'failed', 'reason': reason} for rid, _, _ in p['runs']]
             written = set(log.append([_record(plan, batch, r) for r in records]))
@@ -497,6 +553,14 @@ def run_sweep(plan: Plan, out_dir: pathlib.Path | str, client: Any, *,
             with contextlib.suppress(Exception):
                 client.cancel(pending)
     rows, summary = finish(plan, out_dir, log)
+    if lost:
+        remaining = sum(1 for r in plan.runs if not log.done(r.run_id))
+        where = getattr(client, 'scheduler', None)
+        where = f' at {where.address}' if getattr(where, 'address', None) else ''
+        raise ClusterLost(f'lost the Dask scheduler{where} mid-sweep: {remaining} of {len(plan.runs)} runs did not '
+                          f'finish and were not written ({len(plan.runs) - remaining} are in {log.path}); the same '
+                          f'command again, on a reachable cluster, runs the remaining {remaining}',
+                          remaining=remaining, written=len(plan.runs) - remaining)
     return SweepResult(total=len(plan.runs), skipped=skipped, ran=done, failed=failed,
                        wall_s=time.monotonic() - t0, sim_s=sim, rows=rows, summary=summary,
                        cut_bytes=log.cut_bytes)
