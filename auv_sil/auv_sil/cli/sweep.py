@@ -35,6 +35,11 @@ def add_parser(sub) -> None:
     p.add_argument('--workers', type=int, default=None,
                    help='LocalCluster worker processes (default: one per core; one thread each)')
     p.add_argument('--timeout', type=float, default=10.0, help='seconds to wait for --scheduler (default 10)')
+    tls = p.add_argument_group('TLS (a cluster given by --scheduler tls://HOST:PORT; docs/how-to/secure-a-cluster.md)')
+    tls.add_argument('--tls-ca-file', default=None, metavar='CA.pem',
+                     help="the CA that signed the scheduler's and workers' certificates")
+    tls.add_argument('--tls-cert', default=None, metavar='CLIENT.pem', help="this client's certificate (same CA)")
+    tls.add_argument('--tls-key', default=None, metavar='CLIENT.key', help="this client's private key")
     p.add_argument('--yes', action='store_true', help=f'run a spec of more than {MAX_RUNS_WITHOUT_YES} runs')
     p.add_argument('--dry-run', action='store_true', help='check the spec, say what would run, run nothing')
     p.add_argument('--no-plots', action='store_true', help='no PNG plots')
@@ -133,10 +138,31 @@ def _dask_logs_to(path: pathlib.Path) -> Iterator[None]:
         handler.close()
 
 
+def _tls_files(args: argparse.Namespace):
+    """The TLS files of ``--tls-ca-file``, ``--tls-cert``, ``--tls-key``: all three, or none."""
+    from auv_sil.sweeps.sweep import SweepError, TLSFiles
+
+    given = {'--tls-ca-file': args.tls_ca_file, '--tls-cert': args.tls_cert, '--tls-key': args.tls_key}
+    if not any(given.values()):
+        return None
+    missing = [k for k, v in given.items() if not v]
+    if missing:
+        raise SweepError(f'{", ".join(missing)} missing: a TLS client needs all three of --tls-ca-file, '
+                         f'--tls-cert and --tls-key')
+    if not args.scheduler:
+        raise SweepError('--tls-* options are for a cluster given by --scheduler tls://HOST:PORT; a LocalCluster '
+                         'listens on 127.0.0.1 only')
+    tls = TLSFiles(args.tls_ca_file, args.tls_cert, args.tls_key).check()
+    if not args.scheduler.startswith('tls://'):
+        raise SweepError(f'--scheduler {args.scheduler}: the TLS files (--tls-*) need a tls:// address '
+                         f'(tls://HOST:PORT)')
+    return tls
+
+
 def cmd_sweep(args: argparse.Namespace) -> int:
     """Run a sweep spec; print the plan, progress and where the results are."""
     from auv_sil.sim.scenario import ScenarioError
-    from auv_sil.sweeps.sweep import ClusterLost, RunLog, connect, finish, run_columns, run_sweep
+    from auv_sil.sweeps.sweep import ClusterLost, RunLog, connect, finish, is_loopback, run_columns, run_sweep
     from auv_sil.sweeps.spec import MAX_RUNS_WITHOUT_YES, load_spec, plan as make_plan
 
     out = pathlib.Path(args.out)
@@ -149,11 +175,15 @@ def cmd_sweep(args: argparse.Namespace) -> int:
             raise ScenarioError('--workers sizes a LocalCluster; with --scheduler the cluster has its own workers')
         if not args.timeout > 0:
             raise ScenarioError(f'--timeout = {args.timeout:g} s is out of range; allowed: > 0')
+        tls = _tls_files(args)
         # An existing runs.csv is read (and a torn last line cut); none is created before a run starts.
         log = RunLog(out / 'runs.csv', run_columns()) if (out / 'runs.csv').exists() else None
     except (ScenarioError, OSError) as err:
         print(f'ERROR: {err}', file=sys.stderr)
         return 2
+    if args.scheduler and tls is None and not is_loopback(args.scheduler):
+        print(f'note: {args.scheduler} is reached unencrypted and unauthenticated (tcp://): anyone who can reach '
+              f'the scheduler can run code on its workers; see docs/how-to/secure-a-cluster.md for TLS', flush=True)
     todo = sum(1 for r in plan.runs if log is None or not log.done(r.run_id))
     skipped = len(plan.runs) - todo
     extra = f', {plan.baselines_added} OFF baselines added for the efficiencies' if plan.baselines_added else ''
@@ -178,7 +208,7 @@ def cmd_sweep(args: argparse.Namespace) -> int:
                 stack.enter_context(_dask_logs_to(out / 'dask.log'))
                 try:
                     client = stack.enter_context(connect(args.scheduler, n_workers=args.workers,
-                                                              timeout_s=args.timeout))
+                                                         timeout_s=args.timeout, tls=tls))
                 except ScenarioError as err:
                     print(f'ERROR: {err}', file=sys.stderr)
                     return 2

@@ -56,7 +56,7 @@ from auv_sil.sim.scenario import Scenario
 from auv_sil.sim.stats import RunStats, efficiency_pct
 from auv_sil.sweeps.spec import Batch, Plan, SpecError
 
-__all__ = ['SweepError', 'ClusterLost', 'Progress', 'SweepResult', 'RunLog', 'connect', 'run_sweep', 'run_batch',
+__all__ = ['SweepError', 'ClusterLost', 'TLSFiles', 'is_loopback', 'Progress', 'SweepResult', 'RunLog', 'connect', 'run_sweep', 'run_batch',
            'summarise', 'write_summary', 'finish', 'mean_ci', 'read_rows', 'STAT_COLUMNS', 'SUMMARY_STATS']
 
 STAT_COLUMNS = ['roll_var_deg2', 'pitch_var_deg2', 'roll_efficiency_pct', 'pitch_efficiency_pct',
@@ -357,25 +357,90 @@ def write_summary(path: pathlib.Path, records: Sequence[Mapping[str, Any]]) -> N
 
 
 # ---------------------------------------------------------------------- the cluster
+@dataclass(frozen=True)
+class TLSFiles:
+    """The client's side of a TLS cluster (Dask's ``distributed.security.Security``): the CA
+    that signed the scheduler's and workers' certificates, and this client's own certificate
+    and key, signed by the same CA (the scheduler refuses a client without one: mutual TLS).
+    ``tools/make_cluster_certs.sh`` makes a set; ``docs/how-to/secure-a-cluster.md`` says how to use it."""
+
+    ca_file: str
+    cert: str
+    key: str
+
+    def check(self) -> TLSFiles:
+        """SweepError (one line) if a file is missing or unreadable."""
+        for option, path in (('--tls-ca-file', self.ca_file), ('--tls-cert', self.cert), ('--tls-key', self.key)):
+            try:
+                with open(path, 'rb') as fh:
+                    head = fh.read(64)
+            except OSError as err:
+                raise SweepError(f'{option} {path}: {err.strerror or err}') from err
+            if b'-----BEGIN' not in head:
+                raise SweepError(f'{option} {path}: not a PEM file (no -----BEGIN line); allowed: the PEM files '
+                                 f'of tools/make_cluster_certs.sh or your own CA')
+        return self
+
+    def security(self) -> Any:
+        from distributed.security import Security
+
+        return Security(tls_ca_file=self.ca_file, tls_client_cert=self.cert, tls_client_key=self.key,
+                        require_encryption=True)
+
+
+def _check_address(scheduler: str, tls: TLSFiles | None) -> None:
+    """One line for an address whose protocol does not fit the TLS files given (or not)."""
+    proto = scheduler.split('://', 1)[0] if '://' in scheduler else 'tcp'
+    if tls is not None and proto != 'tls':
+        raise SweepError(f'--scheduler {scheduler}: the TLS files (--tls-*) need a tls:// address '
+                         f'(tls://HOST:PORT); allowed: tls://..., or no --tls-* options')
+    if tls is None and proto == 'tls':
+        raise SweepError(f'--scheduler {scheduler}: a TLS scheduler needs this client\'s certificate: '
+                         f'--tls-ca-file CA.pem --tls-cert CLIENT.pem --tls-key CLIENT.key '
+                         f'(docs/how-to/secure-a-cluster.md)')
+
+
+def is_loopback(scheduler: str) -> bool:
+    """True if the scheduler address names this machine only (127.0.0.0/8, ::1, localhost)."""
+    import ipaddress
+    from urllib.parse import urlsplit
+
+    host = urlsplit(scheduler if '://' in scheduler else f'tcp://{scheduler}').hostname or ''
+    if host == 'localhost':
+        return True
+    try:
+        return ipaddress.ip_address(host).is_loopback
+    except ValueError:
+        return False
+
+
 @contextlib.contextmanager
 def connect(scheduler: str | None = None, *, n_workers: int | None = None,
-            timeout_s: float = CONNECT_TIMEOUT_S) -> Iterator[Any]:
-    """A ``distributed.Client``: to ``scheduler`` (``tcp://HOST:PORT``), or to a new LocalCluster
-    of ``n_workers`` worker processes (default: one per core), one thread each.
+            timeout_s: float = CONNECT_TIMEOUT_S, tls: TLSFiles | None = None) -> Iterator[Any]:
+    """A ``distributed.Client``: to ``scheduler`` (``tcp://HOST:PORT``, or ``tls://HOST:PORT``
+    with ``tls``, this client's certificate), or to a new LocalCluster of ``n_workers`` worker
+    processes (default: one per core), one thread each, listening on 127.0.0.1 only.
 
-    Raises :class:`SweepError` (one line) if the scheduler cannot be reached."""
+    Raises :class:`SweepError` (one line) if the scheduler cannot be reached or refuses us."""
     # One BLAS thread per worker (the wave map's matrix-vector product; docs/performance.md).
     os.environ.setdefault('OPENBLAS_NUM_THREADS', '1')
     from distributed import Client, LocalCluster
 
+    if tls is not None and not scheduler:
+        raise SweepError('--tls-* options are for a cluster given by --scheduler tls://HOST:PORT; a LocalCluster '
+                         'listens on 127.0.0.1 only')
     if scheduler:
+        _check_address(scheduler, tls)
+        kwargs = {'security': tls.check().security()} if tls is not None else {}
         try:
-            client = Client(scheduler, timeout=timeout_s, set_as_default=False)
+            client = Client(scheduler, timeout=timeout_s, set_as_default=False, **kwargs)
         except (OSError, TimeoutError, ValueError) as err:
             text = str(err).splitlines()[0] if str(err) else type(err).__name__
+            hint = (' (a TLS scheduler also refuses a client whose certificate its CA did not sign)'
+                    if tls is not None else '')
             raise SweepError(f'cannot reach the Dask scheduler at {scheduler} within {timeout_s:g} s '
-                             f'({text[:200]}); start one with `dask scheduler` and its workers with '
-                             f'`dask worker {scheduler}`') from err
+                             f'({text[:200]}){hint}; start one with `dask scheduler` and its workers with '
+                             f'`dask worker {scheduler}` (docs/how-to/secure-a-cluster.md)') from err
         try:
             yield client
         finally:
