@@ -42,7 +42,7 @@ from auv_io.contract import FIN_NAMES, QOS_LOCKSTEP, QOS_VEHICLE_IN, QOS_VEHICLE
 from auv_io.errors import ParamError
 from auv_io.lifecycle import run_node, stop_requested
 from auv_io.params import declare, declare_clock_source, declare_field, parse_counts
-from auv_io.spin import LeanSpinner, StampClock, wait_for_matches
+from auv_io.spin import LeanSpinner, StampClock, WaitReporter, inputs_waited_for, wait_for_matches
 from auv_stab_msgs.msg import ControllerState, FinRateCommand
 from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
@@ -272,10 +272,13 @@ class ControllerNode:
 
     def run(self) -> int:
         """Sample trigger: a lean loop over the subscriptions. Timer trigger: an executor."""
+        report = WaitReporter(self.node)  # until the first step: what it waits for, every few seconds
         if self.trigger == 'sample':
             spin = self.spinner.spin_once
             while not stop_requested():
                 spin(0.1)
+                if not self.steps:
+                    report(lambda: inputs_waited_for(self.node))
             return 0
         from rclpy.executors import SingleThreadedExecutor
         self.node.create_timer(self.params.T, self._on_timer)
@@ -283,6 +286,8 @@ class ControllerNode:
         executor.add_node(self.node)
         while not stop_requested():
             executor.spin_once(timeout_sec=0.1)
+            if not self.steps:
+                report(lambda: inputs_waited_for(self.node))
         return 0
 
 

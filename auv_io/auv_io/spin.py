@@ -22,7 +22,35 @@ from auv_io.errors import StartupError
 from auv_io.intra import IntraProcess, local_readers, local_writers
 from auv_io.lifecycle import STOP
 
-__all__ = ['LeanSpinner', 'StampClock', 'spin_until_quiet', 'wait_for_matches', 'stamp_to_ns', 'ns_to_stamp']
+__all__ = ['LeanSpinner', 'StampClock', 'spin_until_quiet', 'wait_for_matches', 'stamp_to_ns', 'ns_to_stamp',
+           'WaitReporter', 'inputs_waited_for', 'WAIT_REPORT_S']
+
+#: Seconds between the lines of a node that waits for its peers (issue 24: a node started
+#: alone was silent for 30-40 s before its error).
+WAIT_REPORT_S = 5.0
+
+
+class WaitReporter:
+    """One log line every ``every_s`` while a node waits, saying what it waits for."""
+
+    def __init__(self, node: Node, every_s: float = WAIT_REPORT_S) -> None:
+        self.node = node
+        self.every_s = every_s
+        self.t0 = time.monotonic()
+        self.next = self.t0 + every_s
+
+    def __call__(self, what: Callable[[], str]) -> None:
+        now = time.monotonic()
+        if now >= self.next:
+            self.next = now + self.every_s
+            self.node.get_logger().info(f'waiting for {now - self.t0:.0f} s: {what()}')
+
+
+def inputs_waited_for(node: Node) -> str:
+    """``no sample yet on /auv/imu (0 writers), ...``: the node's own subscriptions."""
+    parts = [f'{sub.topic_name} ({sub.get_publisher_count()} writers)' for sub in node.subscriptions
+             if sub.topic_name not in ('/clock', '/parameter_events')]
+    return 'no input yet on ' + (', '.join(parts) or 'its subscriptions')
 
 
 def stamp_to_ns(stamp: Any) -> int:
@@ -195,6 +223,7 @@ def wait_for_matches(node: Node, publishers: dict[str, Any], required_subs: dict
     """Block until each named publisher has >= N matched readers and each named subscription
     >= N matched writers; raise StartupError naming what is missing after ``timeout`` s."""
     end = time.monotonic() + timeout
+    report = WaitReporter(node)
     while True:
         missing = []
         for topic, n in required_subs.items():
@@ -215,6 +244,7 @@ def wait_for_matches(node: Node, publishers: dict[str, Any], required_subs: dict
             raise KeyboardInterrupt
         if time.monotonic() > end:
             raise StartupError(f'{node.get_name()}: graph not ready after {timeout:g} s: ' + '; '.join(missing))
+        report(lambda: f'peers (start-up timeout {timeout:g} s): ' + '; '.join(missing))
         if spin is not None:
             spin(0.01)
         else:

@@ -51,7 +51,7 @@ from auv_io.contract import FIN_NAMES, QOS_LOCKSTEP, TOPICS
 from auv_io.errors import ParamError, StartupError
 from auv_io.lifecycle import run_node, stop_requested
 from auv_io.params import declare, declare_field, parse_counts
-from auv_io.spin import LeanSpinner, StampClock, wait_for_matches
+from auv_io.spin import LeanSpinner, StampClock, WaitReporter, wait_for_matches
 from auv_io.status import status
 
 __all__ = ['PlantNode', 'main']
@@ -233,7 +233,12 @@ class PlantNode:
         need_cmd, need_w = self.wait_cmd, self.wait_waves
         deadline = time.monotonic() + (self.startup_timeout if t_ns == 0 else self.lockstep_timeout)
         spin = self.spinner.spin_once
+        report = WaitReporter(self.node) if t_ns == 0 else None  # the first step: say what it waits for
         while (need_cmd and t_ns not in self._cmd) or (need_w and t_ns not in self._wrench):
+            if report is not None:
+                report(lambda: 'the first ' + ' and '.join(n for n, need, box in (
+                    ('/auv/fins/cmd', need_cmd, self._cmd), ('/waves/wrench', need_w, self._wrench))
+                    if need and t_ns not in box) + f' (stamped t = 0, start-up timeout {self.startup_timeout:g} s)')
             left = deadline - time.monotonic()
             if left <= 0.0:
                 missing = [name for name, need, box in (('/auv/fins/cmd', need_cmd, self._cmd),

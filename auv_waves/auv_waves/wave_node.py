@@ -19,7 +19,7 @@ from auv_io.errors import ParamError
 from auv_io.lifecycle import run_node, stop_requested
 from auv_io.params import declare, declare_clock_source, declare_field, parse_counts
 from auv_core.timing import Lockstep
-from auv_io.spin import LeanSpinner, StampClock, wait_for_matches
+from auv_io.spin import LeanSpinner, StampClock, WaitReporter, inputs_waited_for, wait_for_matches
 from auv_stab_msgs.msg import WaveElevation
 from geometry_msgs.msg import WrenchStamped
 from nav_msgs.msg import Odometry
@@ -109,8 +109,11 @@ class WaveNode:
     def run(self) -> int:
         """Reply to every odometry message until a stop signal."""
         spin = self.spinner.spin_once
+        report = WaitReporter(self.node)
         while not stop_requested():
             spin(0.1)
+            if not self.replies:
+                report(lambda: inputs_waited_for(self.node))
         return 0
 
 
