@@ -152,6 +152,9 @@ def parse_counts(entries: Iterable[str], what: str) -> dict[str, int]:
         if not topic.startswith('/') or n < 0:
             raise ParamError(f'parameter {what}: entry {entry!r} is not TOPIC=COUNT with an absolute '
                              f'topic and a count >= 0')
+        if topic in out:  # two counts for one topic: neither silently wins
+            raise ParamError(f'parameter {what}: {topic} is listed twice ({topic}={out[topic]} and {entry!r}); '
+                             f'allowed: each topic once')
         out[topic] = n
     return out
 
@@ -164,5 +167,8 @@ def parse_topic_types(entries: Iterable[str], what: str = 'topics') -> dict[str,
         name, sep, type_name = entry.partition('=')
         if not sep or not name.startswith('/') or type_name.count('/') != 2:
             raise ParamError(f'{what} = {entry!r}: allowed /TOPIC=pkg/msg/Type entries')
+        if name in out:
+            raise ParamError(f'{what}: {name} is listed twice ({name}={out[name]} and {entry!r}); allowed: each '
+                             f'topic once')
         out[name] = type_name
     return out

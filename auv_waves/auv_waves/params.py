@@ -214,6 +214,10 @@ class WaveParams:
         check_fields(self, error=WaveParamError)
         if self.L < 2.0 * float(self.R):
             raise WaveParamError(f"L = {self.L:g}: allowed >= 2 R = {2.0 * self.R:g} (m)")
+        T1 = self.resolved_T1()
+        if not T1 ** 4 > 0.0:  # a tiny H13 or T1: the spectrum's 691 / T1^4 would divide by zero
+            given = f"T1 = {T1:g}" if self.T1 is not None else f"H13 = {self.H13:g} (T1 = 3.86 sqrt(H13) = {T1:g} s)"
+            raise WaveParamError(f"{given}: allowed T1 > {1e-77:g} s (the spectrum 691 / T1^4 is not finite)")
         lo, hi = self.resolved_band()
         if not hi > lo:
             raise WaveParamError(f"w_max = {hi:g}: allowed > w_min = {lo:g} (rad/s)")
