@@ -24,7 +24,7 @@ were before this base existed.
 from __future__ import annotations
 
 __all__ = ['SilError', 'ScenarioError', 'PresetError', 'RunFailed', 'ReportError', 'ReplayError',
-           'LawError', 'USER_ERRORS']
+           'LawError', 'USER_ERRORS', 'yaml_error_text', 'did_you_mean']
 
 
 class SilError(Exception):
@@ -58,6 +58,26 @@ class ReplayError(SilError):
 class LawError(SilError, ValueError):
     """A control law is not registered, its plug-in does not load, or its parameters are
     not allowed (names the law and what is allowed)."""
+
+
+def yaml_error_text(err: Exception) -> str:
+    """A YAML error in one line with where it is: ``mapping values are not allowed here (line
+    3, column 9)`` (PyYAML's first line names neither)."""
+    first = str(err).splitlines()[0] if str(err) else type(err).__name__
+    problem = getattr(err, 'problem', None) or first
+    mark = getattr(err, 'problem_mark', None) or getattr(err, 'context_mark', None)
+    where = f' (line {mark.line + 1}, column {mark.column + 1})' if mark is not None else ''
+    context = getattr(err, 'context', None)
+    text = f'{problem}{where}' + (f', {context}' if context else '')
+    return ' '.join(text.split())
+
+
+def did_you_mean(word: str, choices: object) -> str:
+    """`` did you mean X?`` for the closest of ``choices`` (difflib), or ``''``."""
+    import difflib
+
+    close = difflib.get_close_matches(str(word), [str(c) for c in choices], n=2, cutoff=0.6)
+    return f' did you mean {" or ".join(close)}?' if close else ''
 
 
 def _user_errors() -> tuple[type[Exception], ...]:

@@ -29,7 +29,7 @@ TC_NS = 1_000_000
 
 def test_parallel_runs_do_not_see_each_other(tmp_path):
     runs = {'a': ('1', '1'), 'b': ('0.7', '2')}  # name: (duration s, seed)
-    procs = {name: subprocess.Popen([sys.executable, '-m', 'auv_sil.cli', 'run', '--duration', dur,
+    procs = {name: subprocess.Popen([sys.executable, '-m', 'auv_sil.cli', 'run', '--layout', 'processes', '--duration', dur,
                                      '--transient', '0.2', '--seed', seed, '--out', str(tmp_path), '--name', name],
                                     stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                                     stdin=subprocess.DEVNULL)

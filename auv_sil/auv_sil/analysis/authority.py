@@ -20,7 +20,7 @@ means no controller within the limits can hold the vehicle level at the peaks.
 from __future__ import annotations
 
 import dataclasses
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 
 import numpy as np
@@ -97,10 +97,18 @@ def authority_row(s: Scenario) -> AuthorityRow:
 
 
 def authority_rows(base: Scenario, *, depths: Iterable[float], encounters: Iterable[float],
-                   speeds: Iterable[float]) -> list[AuthorityRow]:
-    """One row per (speed, depth, encounter angle), from ``base``."""
-    return [authority_row(base.replace(speed=u, depth_m=h, encounter_deg=g))
-            for u in speeds for h in depths for g in encounters]
+                   speeds: Iterable[float], progress: Callable[[int, AuthorityRow], None] | None = None
+                   ) -> list[AuthorityRow]:
+    """One row per (speed, depth, encounter angle), from ``base``; ``progress(i, row)`` after
+    each (i from 1), so that a caller can say how far it is."""
+    rows = []
+    for u in speeds:
+        for h in depths:
+            for g in encounters:
+                rows.append(authority_row(base.replace(speed=u, depth_m=h, encounter_deg=g)))
+                if progress is not None:
+                    progress(len(rows), rows[-1])
+    return rows
 
 
 def format_authority(rows: Iterable[AuthorityRow]) -> str:

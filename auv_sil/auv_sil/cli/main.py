@@ -14,7 +14,7 @@ import pathlib
 import sys
 from collections.abc import Sequence
 
-from auv_sil.errors import USER_ERRORS, SilError
+from auv_sil.errors import USER_ERRORS, SilError, yaml_error_text
 from auv_sil.sim.scenario import Disturbance, Scenario, ScenarioError, core_params
 
 __all__ = ['main']
@@ -40,7 +40,7 @@ def _base_scenario(args: argparse.Namespace) -> Scenario:
         except OSError as err:
             raise ScenarioError(f'cannot read scenario file {path}: {err.strerror}') from err
         except yaml.YAMLError as err:
-            raise ScenarioError(f'scenario file {path} is not valid YAML: {str(err).splitlines()[0]}') from err
+            raise ScenarioError(f'scenario file {path} is not valid YAML: {yaml_error_text(err)}') from err
         if not isinstance(loaded, dict):
             raise ScenarioError(f'scenario file {path} must hold a mapping of scenario fields')
         values.update(loaded.get('scenario', loaded))
@@ -89,7 +89,15 @@ def cmd_authority(args: argparse.Namespace) -> int:
         for h in depths:
             for g in encounters:
                 base.replace(speed=u, depth_m=h, encounter_deg=g)
-    rows = authority_rows(base, depths=depths, encounters=encounters, speeds=speeds)
+    n = len(speeds) * len(depths) * len(encounters)
+    print(f'authority: {n} OFF runs of {base.duration_s:g} s (one per speed, depth and encounter angle) ...',
+          flush=True)
+
+    def progress(i: int, row) -> None:
+        print(f'authority: [{i}/{n}] U0 {row.speed:g} m/s, depth {row.depth_m:g} m, gamma {row.encounter_deg:g} deg '
+              f'done', flush=True)
+
+    rows = authority_rows(base, depths=depths, encounters=encounters, speeds=speeds, progress=progress)
     table = format_authority(rows)
     print(f'Fin authority (steady lift within +-{math.degrees(core_params(base).plant.actuator.angle_max):g} deg) '
           f'against the roll and pitch moments to cancel, N m; OFF runs of {base.duration_s:g} s, statistics '
@@ -211,6 +219,35 @@ def run_summary_line(run) -> str:
             + (f'; {run.reason}' if run.reason else ''))
 
 
+def _run_outputs(out: pathlib.Path, name: str) -> list[pathlib.Path]:
+    """What a run named ``name`` writes in ``out``: its bag, its side folder, its CSV row."""
+    return [out / name, out / f'{name}.run', out / f'{name}.csv']
+
+
+def _claim_run_name(out: pathlib.Path, name: str, *, force: bool) -> None:
+    """Refuse a run name already used in ``out`` (one line naming a free one), or, with
+    ``force``, remove that run's bag, side folder and CSV first."""
+    import shutil
+
+    from auv_sil.graph.runner import RunFailed
+
+    existing = [p for p in _run_outputs(out, name) if p.exists() or p.is_symlink()]
+    if not existing:
+        return
+    if force:
+        for path in existing:
+            if path.is_dir() and not path.is_symlink():
+                shutil.rmtree(path)
+            else:
+                path.unlink()
+        return
+    k = 2
+    while any(p.exists() for p in _run_outputs(out, f'{name}_{k}')):
+        k += 1
+    raise RunFailed(f'{existing[0]} already exists; a recorded run is never overwritten: --name {name}_{k} is '
+                    f'free, or --force replaces that run (its bag, logs and CSV)')
+
+
 def cmd_run(args: argparse.Namespace) -> int:
     """One scenario through the node graph."""
     from auv_sil.analysis.results import format_tables, write_csv
@@ -220,14 +257,19 @@ def cmd_run(args: argparse.Namespace) -> int:
     s = _base_scenario(args)
     out = pathlib.Path(args.out)
     bag = out / (args.name or s.label)
-    if (out / f'{bag.name}.csv').exists():
-        raise RunFailed(f'{out / (bag.name + ".csv")} already exists; a recorded run is never overwritten '
-                        f'(choose another --out or --name)')
     options = _graph_options(args)
+    _claim_run_name(out, bag.name, force=args.force)
     if options.live_port:
         print(f'live view: ws://{options.live_host}:{options.live_port} (Foxglove: Open connection, '
               f'Foxglove WebSocket; layout auv_sil/layouts/auv_stabilisation.json)', flush=True)
-    run = run_graph(s, bag, options, progress=_print_progress('run 1/1'))
+    try:
+        run = run_graph(s, bag, options, progress=_print_progress('run 1/1'))
+    except KeyboardInterrupt:
+        where = (f'the partial bag is {bag} (closed at the stop; `sil report {bag}` reads it)' if bag.exists()
+                 else 'no bag was written (stopped before the recorder started)')
+        print(f'ERROR: interrupted; {where}; the nodes\' logs are in {bag.with_name(bag.name + ".run")}',
+              file=sys.stderr)
+        return 130
     row = graph_row(run)
     write_csv(out / f'{bag.name}.csv', [row])
     if row.stats is not None:
@@ -510,10 +552,12 @@ def build_parser() -> argparse.ArgumentParser:
                        help='discover peers on the subnet instead of localhost only (deliberate opt-in)')
         p.add_argument('--lockstep-timeout', type=float, default=5.0, help='plant wait for an input, s')
         p.add_argument('--on-timeout', choices=['stop', 'hold'], default='stop')
-        p.add_argument('--layout', choices=['processes', 'composed'], default='processes',
-                       help='processes: each node its own process, as ros2 run starts them (default); '
-                            'composed: the same nodes in one process (auv_sil graph_container), the same bag, '
-                            'about 5x faster at 1 kHz')
+        p.add_argument('--layout', choices=['processes', 'composed'], default='composed',
+                       help='composed (default): the nodes in one process (auv_sil graph_container), the same '
+                            'nodes, topics and bag, about 3 times faster: RTF 5.2 against 1.75 on a 2-core '
+                            'machine, and processes fell to RTF 0.5-0.75 on a loaded one, so a first run '
+                            'finishes soon; processes: each node its own process, as ros2 run starts them on a '
+                            "vehicle (choose it to test the deployment's layout)")
         p.add_argument('--no-intra-process', action='store_true',
                        help='composed layout: send the messages between its nodes through DDS too (default: '
                             'handed over inside the process, as rclcpp intra-process comms; the same bag)')
@@ -527,6 +571,9 @@ def build_parser() -> argparse.ArgumentParser:
                         "that reads /auv/imu and /auv/fins/state and publishes /auv/fins/cmd (docs/graph.md)")
     p.add_argument('--out', default='bags', help='folder that receives the bag')
     p.add_argument('--name', help='bag folder name (default: the scenario label)')
+    p.add_argument('--force', action='store_true',
+                   help='replace a run of the same name in --out (its bag, logs and CSV); without it such a '
+                        'run is refused and a free --name is offered')
     _live_args(p, 'while the run goes')
     p.set_defaults(func=cmd_run)
 

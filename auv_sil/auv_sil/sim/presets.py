@@ -23,7 +23,7 @@ from typing import Any
 
 import yaml
 
-from auv_sil.errors import PresetError
+from auv_sil.errors import PresetError, did_you_mean, yaml_error_text
 
 __all__ = ['Preset', 'available', 'load', 'check_name', 'preset_dir']
 
@@ -69,12 +69,15 @@ def load(name: str) -> Preset:
 def _load(name: str, folder: pathlib.Path) -> Preset:
     names = sorted(p.stem for p in folder.glob('*.yaml'))
     if not _NAME.match(name) or name not in names:
-        raise PresetError(f'preset = {name!r}: allowed {", ".join(names) or "(no preset files found in " + str(folder) + ")"}')
+        raise PresetError(f'preset = {name!r}:{did_you_mean(name, names)} allowed '
+                          f'{", ".join(names) or "(no preset files found in " + str(folder) + ")"}')
     path = folder / f'{name}.yaml'
     try:
         data = yaml.safe_load(path.read_text())
-    except (OSError, yaml.YAMLError) as err:
-        raise PresetError(f'preset file {path.name} cannot be read: {str(err).splitlines()[0]}') from err
+    except OSError as err:
+        raise PresetError(f'preset file {path.name} cannot be read: {err.strerror or err}') from err
+    except yaml.YAMLError as err:
+        raise PresetError(f'preset file {path.name} is not valid YAML: {yaml_error_text(err)}') from err
     if not isinstance(data, dict) or set(data) - {'description', 'scenario'}:
         raise PresetError(f'preset file {path.name} must hold a mapping with the keys description and scenario')
     overlay = data.get('scenario') or {}

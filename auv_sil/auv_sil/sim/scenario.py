@@ -58,7 +58,7 @@ from auv_plant.sensors import DepthParams, DvlParams, ImuParams
 from auv_waves.loads import check_size as check_wave_size
 from auv_waves.params import DepthReference, MomentArms, WaveError, WaveParams
 
-from auv_sil.errors import ScenarioError
+from auv_sil.errors import ScenarioError, did_you_mean
 
 __all__ = ['Scenario', 'ScenarioError', 'CoreParams', 'core_params', 'ControlMode', 'Disturbance',
            'ActuatorMode', 'MomentArms', 'ModelTerms', 'DepthReference', 'SensorMode', 'STATISTICS_FRACTION']
@@ -221,8 +221,12 @@ class Scenario:
                 law_values[key.removeprefix('law_params.')] = value
                 continue
             if key not in known:
-                raise ScenarioError(f'{key} is not a scenario field: allowed {", ".join(sorted(known - {"law_params"}))}'
-                                    f', law_params.NAME')
+                allowed = sorted(known - {'law_params'})
+                hint = did_you_mean(key, allowed)
+                if hint:  # the near miss, not the whole list (sil run --help and scenario.yaml have it)
+                    raise ScenarioError(f'{key} is not a scenario field:{hint} (all {len(allowed)} fields are in '
+                                        f'auv_sil/config/scenario.yaml)')
+                raise ScenarioError(f'{key} is not a scenario field: allowed {", ".join(allowed)}, law_params.NAME')
             kwargs[key] = parse_field(cls, key, value, error=ScenarioError)
         law = kwargs.get('law', cls.law)
         try:

@@ -187,7 +187,9 @@ def load_spec_data(path: pathlib.Path | str) -> Any:
     except OSError as err:
         raise SpecError(f'cannot read sweep spec {path}: {err.strerror}') from err
     except yaml.YAMLError as err:
-        raise SpecError(f'sweep spec {path} is not valid YAML: {str(err).splitlines()[0]}') from err
+        from auv_sil.errors import yaml_error_text
+
+        raise SpecError(f'sweep spec {path} is not valid YAML: {yaml_error_text(err)}') from err
 
 
 def load_spec(path: pathlib.Path | str) -> SweepSpec:
