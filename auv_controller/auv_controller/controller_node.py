@@ -111,7 +111,10 @@ class ControllerNode:
                                       unit='deg/s'),
             'time_constant': declare_field(node, ActuatorParams, 'time_constant', name='actuator.time_constant_s')}
         try:
-            self.params = ControllerParams(T=1.0 / rate, **core).validate()
+            # the law's own fields decide which bench rules apply: a law that reads no model
+            # terms (observer_smc) is not held to model_terms = full's 200 Hz
+            self.params = ControllerParams(T=1.0 / rate, **core).validate(
+                model_terms_used='model_terms' in law_cls.bench_fields)
             mode = self.params.mode
             context = LawContext(T=self.params.T, mode=ControlMode.INTEGRATED if mode is ControlMode.OFF else mode,
                                  vehicle=VehicleParams(U0=speed), fins=FinParams(), actuator=ActuatorParams(**actuator))

@@ -187,7 +187,7 @@ class ControllerParams:
                                     'and fins only), paper (+ v, w terms as printed), full (+ rigid-body '
                                     'm zG v_dot)', source='the paper\'s experiment (docs/controller_findings.md)')
 
-    def validate(self) -> ControllerParams:
+    def validate(self, *, model_terms_used: bool = True) -> ControllerParams:
         """Check every field; return ``self``.
 
         Raises:
@@ -211,7 +211,9 @@ class ControllerParams:
             or sum(abs(w) for w in w0) == 0.0
         ):
             raise ControllerParamError(f"neuron_w0 = {w0!r}: allowed three finite floats, not all 0")
-        if (self.model_terms is ModelTerms.FULL
+        # (model_terms_used False: the law reads no model terms, e.g. observer_smc, so their
+        # rate rule is not its own; issue 24, bug 6)
+        if (model_terms_used and self.model_terms is ModelTerms.FULL
                 and self.T > FULL_TERMS_MAX_T * (1.0 + 1e-12)):
             raise ControllerParamError(
                 f"model_terms = full: allowed with T <= {FULL_TERMS_MAX_T:g} (s), i.e. >= "

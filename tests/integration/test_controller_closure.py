@@ -101,6 +101,9 @@ def test_the_controller_runs_against_a_vehicle_driver_with_only_its_closure(ros_
         res = finish(ctrl, 20.0)
         peer.close()
     assert 'Traceback' not in res.stderr and 'not in the controller' not in res.stderr, res.stderr
-    assert 'input fault' not in res.stderr, res.stderr  # no odometry asked for: the law reads none
+    # no odometry asked for, and no model-terms rule applied: the law reads neither (issue 24,
+    # bug 6: it faulted on /auv/odom, and was refused at 50 Hz for model_terms = full). An IMU
+    # gap before the driver's first sample may still be reported: that is the safe state.
+    assert '/auv/odom' not in res.stderr and 'model_terms' not in res.stderr, res.stderr
     cmds = np.array(list(peer.cmds.values()))
     assert len(cmds) >= 40 and np.all(np.isfinite(cmds)) and np.abs(cmds).max() > 0.0

@@ -254,3 +254,30 @@ def test_play_live_serves_the_bag_at_its_log_times(tmp_path, plain_bag):
     assert sorted(client.channels) == sorted(RUN_TOPICS)  # the bag's topics
     for topic in RUN_TOPICS:
         assert client.messages.get(topic) == bag[topic][::10], topic  # every 10th: bytes and log times
+
+
+def test_which_viewers_the_server_accepts_and_what_a_refused_one_sees():
+    """docs/how-to/live-viewers.md (issue 24, bug 10): foxglove-sdk's server speaks the
+    ``foxglove.sdk.v1`` subprotocol only. A viewer that offers it (alone or beside the older
+    ``foxglove.websocket.v1``) gets the server's serverInfo; one that offers only
+    ``foxglove.websocket.v1``, or no subprotocol, gets HTTP 400 at the handshake and the
+    server logs ``Dropping client ...: handshake failed``."""
+    import asyncio
+
+    import websockets
+
+    async def offer(url: str, protocols) -> str:
+        try:
+            async with websockets.connect(url, subprotocols=protocols, open_timeout=5) as ws:
+                first = await asyncio.wait_for(ws.recv(), 5)
+                return f'{ws.subprotocol} {first[:40]}'
+        except websockets.exceptions.InvalidStatus as err:
+            return f'refused {err.response.status_code}'
+
+    with LiveServer(host='127.0.0.1', port=0, name='viewers') as server:
+        got = {name: asyncio.run(offer(server.url, protocols)) for name, protocols in (
+            ('sdk', ['foxglove.sdk.v1']), ('both', ['foxglove.websocket.v1', 'foxglove.sdk.v1']),
+            ('old', ['foxglove.websocket.v1']), ('none', None))}
+    assert got['sdk'].startswith('foxglove.sdk.v1 {"op":"serverInfo"'), got
+    assert got['both'].startswith('foxglove.sdk.v1 {"op":"serverInfo"'), got
+    assert got['old'] == got['none'] == 'refused 400', got
