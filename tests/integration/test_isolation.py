@@ -103,8 +103,10 @@ def test_nodes_get_one_blas_thread_unless_the_user_chose(monkeypatch):
 @pytest.mark.parametrize('argv,network', [(['run'], False), (['run', '--network'], True),
                                           (['campaign'], False), (['campaign', '--network'], True)])
 def test_cli_network_flag_is_the_only_way_to_a_real_network(argv, network):
+    from auv_sil.cli.main import _graph_options  # (the commands live in auv_sil.cli.main since the re-cut)
+
     args = cli.build_parser().parse_args(argv)
-    assert cli._graph_options(args).network is network
+    assert _graph_options(args).network is network
 
 
 def test_readme_says_how_to_opt_in_to_a_real_network():

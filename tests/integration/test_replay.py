@@ -69,7 +69,10 @@ def test_replayed_wave_loads_are_the_recorded_bytes(recorded_and_replayed):
         assert len(recorded) == n
         assert replayed == recorded  # every message, in order, byte for byte
     side = rep.with_name(rep.name + '.run')
-    assert yaml.safe_load((side / 'waves.yaml').read_text())['/**']['ros__parameters']['bag'] == str(orig)
+    # the default layout is composed (one graph.yaml keyed by node); processes: one file per node
+    waves = (yaml.safe_load((side / 'graph.yaml').read_text())['waves'] if (side / 'graph.yaml').exists()
+             else yaml.safe_load((side / 'waves.yaml').read_text())['/**'])['ros__parameters']
+    assert waves['bag'] == str(orig)
     assert yaml.safe_load((side / 'scenario.yaml').read_text())['replay_of'] == str(orig)
 
 

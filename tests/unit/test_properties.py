@@ -378,3 +378,34 @@ def test_a_corrupted_bag_is_refused_or_reads_only_true_messages(bag_file, comp, 
         if not reader.truncated and len(msgs) == len(truth):
             assert msgs == truth
         assert all(n >= 0 for n in (i.message_count for i in counts.values()))
+
+
+@pytest.fixture(scope='module')
+def sine_bag(tmp_path_factory):
+    """A bag of phi = 2 deg sin(pi t), theta = 1 deg sin(pi t), 8.99 s at 100 Hz, its
+    scenario in the metadata (tests/support/sine_bags.py), in small chunks."""
+    from support.sine_bags import write_sine_bag
+
+    bag = tmp_path_factory.mktemp('report') / 'sine'
+    s = Scenario.from_mapping({'duration_s': 9.0, 'transient_s': 1.0})
+    write_sine_bag(bag, roll_amp_deg=2.0, pitch_amp_deg=1.0, scenario=s, chunk_size=16 * 1024)
+    return next(bag.glob('*.mcap'))
+
+
+@settings(max_examples=12 * SCALE, deadline=20000)
+@given(st.floats(0.0, 1.0, exclude_max=True))
+def test_sil_report_on_a_truncated_bag_is_one_line_or_says_what_it_covers(sine_bag, where):
+    """`sil report` on the bag cut at any byte: exit 2 with ERROR lines only (no traceback),
+    and a report, when there is one, says the bag is truncated and which span it covers."""
+    raw = sine_bag.read_bytes()
+    cut = int(where * len(raw))
+    with tempfile.TemporaryDirectory() as tmp:
+        path = pathlib.Path(tmp, 'cut.mcap')
+        path.write_bytes(raw[:cut])
+        code, out, err = _cli(['report', str(path), '--no-plots'])
+    assert 'Traceback' not in out + err
+    assert code == 2, (code, out, err)  # a cut bag is never reported as a whole one
+    lines = [ln for ln in err.splitlines() if ln.strip()]
+    assert lines and all(ln.startswith('ERROR: ') for ln in lines), err
+    if out.strip():  # a partial report: it says what it lost and what it covers
+        assert any('bag is truncated' in ln and 'the report covers t = 0 .. ' in ln for ln in lines), err
