@@ -19,14 +19,14 @@ from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
-from auv_bag import cdr
-from auv_core.frames import quaternion_enu_to_euler_ned, roll_pitch_ned_from_quaternions_enu
 from numpy.typing import NDArray
 
+from auv_bag import cdr
 from auv_bag.errors import BagCorruptError, MissingTopicError, SeriesError
 from auv_bag.reader import BagReader
+from auv_core.frames import quaternion_enu_to_euler_ned, roll_pitch_ned_from_quaternions_enu
 
-__all__ = ['ODOM', 'Series', 'read_series', 'RunData', 'load_run', 'Attitude', 'read_attitude']
+__all__ = ['ODOM', 'Series', 'series_columns', 'read_series', 'RunData', 'load_run', 'Attitude', 'read_attitude']
 
 ODOM = '/auv/odom'
 
@@ -128,6 +128,58 @@ def _empty_fields(type_name: str) -> dict[str, NDArray[Any]]:
     return out
 
 
+# ---------------------------------------------------------------------- DataFrame columns
+#: Per type and field: (unit suffix of the column names, component names). The unit is SI,
+#: as in the message (``rad``, ``rad_s``, ``m_s``, ``m_s2``, ``N``, ``N_m``, ``m``); ``''`` for a
+#: dimensionless value (a quaternion component, a flag, a mode). Components None: a scalar
+#: field (column ``<field>_<unit>``); ``'fin'``: one column per fin, ``fin<i>_<field>_<unit>``
+#: (i = 1.., the fin numbering of FinRateCommand.msg); a tuple: ``<field>_<component>_<unit>``.
+_XYZ, _QUAT = ('x', 'y', 'z'), ('x', 'y', 'z', 'w')
+_UNITS: dict[str, dict[str, tuple[str, tuple[str, ...] | str | None]]] = {
+    'nav_msgs/msg/Odometry': {'position': ('m', _XYZ), 'orientation': ('', _QUAT),
+                              'linear': ('m_s', _XYZ), 'angular': ('rad_s', _XYZ)},
+    'sensor_msgs/msg/Imu': {'orientation': ('', _QUAT), 'angular_velocity': ('rad_s', _XYZ),
+                            'linear_acceleration': ('m_s2', _XYZ)},
+    'sensor_msgs/msg/JointState': {'position': ('rad', 'fin'), 'velocity': ('rad_s', 'fin'),
+                                   'effort': ('N_m', 'fin')},
+    'auv_stab_msgs/msg/FinRateCommand': {'rate': ('rad_s', 'fin')},
+    'geometry_msgs/msg/WrenchStamped': {'force': ('N', _XYZ), 'torque': ('N_m', _XYZ)},
+    'auv_stab_msgs/msg/WaveElevation': {'elevation': ('m', None)},
+    'auv_stab_msgs/msg/ControllerState': {
+        'mode': ('', None), 'disturbance': ('', None),
+        'sliding_surface_roll': ('rad_s', None), 'sliding_surface_pitch': ('rad_s', None),
+        'reaching_gain_roll': ('rad_s2', None), 'reaching_gain_pitch': ('rad_s2', None),
+        'righting_moment_roll': ('N_m', None), 'righting_moment_pitch': ('N_m', None),
+        'saturated': ('', None), 'input_fault': ('', None), 'fault': ('', None)},
+    'geometry_msgs/msg/TwistWithCovarianceStamped': {'linear': ('m_s', _XYZ), 'angular': ('rad_s', _XYZ),
+                                                    'covariance': ('', tuple(str(i) for i in range(36)))},
+    'geometry_msgs/msg/PoseWithCovarianceStamped': {'position': ('m', _XYZ), 'orientation': ('', _QUAT),
+                                                   'covariance': ('', tuple(str(i) for i in range(36)))},
+}
+
+
+def _column(name: str, unit: str) -> str:
+    return f'{name}_{unit}' if unit else name
+
+
+def series_columns(series: Series) -> dict[str, NDArray[Any]]:
+    """The columns of :meth:`Series.to_pandas`: name (with its unit) -> (n,) array."""
+    table = _UNITS.get(series.type_name, {})
+    out: dict[str, NDArray[Any]] = {}
+    for name, values in series.fields.items():
+        unit, parts = table.get(name, ('', None))
+        if values.ndim == 1:
+            out[_column(name, unit)] = values
+        elif parts == 'fin' or parts is None:
+            for i in range(values.shape[1]):
+                out[_column(f'fin{i + 1}_{name}' if parts == 'fin' else f'{name}_{i}', unit)] = values[:, i]
+        else:
+            for i in range(values.shape[1]):
+                part = parts[i] if i < len(parts) else str(i)
+                out[_column(f'{name}_{part}', unit)] = values[:, i]
+    return out
+
+
 @dataclass
 class Series:
     """One topic's messages as arrays, in log-time order.
@@ -145,6 +197,20 @@ class Series:
 
     def __len__(self) -> int:
         return int(self.t.size)
+
+    def to_pandas(self) -> Any:
+        """The topic as a ``pandas.DataFrame``, one row per message, indexed by its stamp.
+
+        The index is ``t_s`` (s, sim time). Each field becomes one column per component,
+        with its SI unit in the name: ``linear_x_m_s`` (a vector, frames as in the message),
+        ``fin1_position_rad`` (one column per fin of a JointState or FinRateCommand),
+        ``elevation_m``, ``righting_moment_roll_N_m``; dimensionless values have no unit
+        suffix (``orientation_w``, ``mode``, ``saturated``). pandas is an optional
+        dependency: imported here only.
+        """
+        import pandas as pd  # optional dependency
+
+        return pd.DataFrame(series_columns(self), index=pd.Index(self.t, name='t_s'))
 
 
 def _columns(bag: pathlib.Path, topic: str, type_name: str,
@@ -263,6 +329,24 @@ class RunData:
     def t_end(self) -> float:
         """Last odometry stamp (s); 0 without samples."""
         return float(self.t[-1]) if self.t.size else 0.0
+
+    def to_pandas(self, topic: str | None = None) -> Any:
+        """The run as a ``pandas.DataFrame``, indexed by time ``t_s`` (s, sim time).
+
+        ``topic`` None (default): the attitude, one row per ``/auv/odom`` message, the
+        columns ``phi_rad`` and ``theta_rad`` (roll and pitch, NED/FRD, as :attr:`phi` and
+        :attr:`theta`). A topic name: that topic's :meth:`Series.to_pandas` (the topic must
+        have been read: :func:`load_run`'s ``topics`` or ``optional``), else
+        :class:`MissingTopicError`. pandas is an optional dependency: imported here only.
+        """
+        if topic is not None:
+            if topic not in self.series:
+                raise MissingTopicError(f'{self.bag}: topic {topic} was not read (read: '
+                                        f'{", ".join(sorted(self.series))}); pass it to load_run(topics=...)')
+            return self.series[topic].to_pandas()
+        import pandas as pd  # optional dependency
+
+        return pd.DataFrame({'phi_rad': self.phi, 'theta_rad': self.theta}, index=pd.Index(self.t, name='t_s'))
 
 
 def load_run(bag: pathlib.Path | str, topics: Iterable[str] = (ODOM,), *, optional: Iterable[str] = ()) -> RunData:

@@ -12,7 +12,8 @@ and exits 2 (a run that starts and then fails is reported by its status, exit 1)
     ├── RunFailed          a graph run could not start or did not finish
     ├── ReportError        a bag cannot be reported on
     ├── ReplayError        a replay or playback cannot go on
-    └── LawError           a control law is unknown, does not load, or its parameters are not allowed
+    ├── LawError           a control law is unknown, does not load, or its parameters are not allowed
+    └── NoRecordError      a run's time series was asked for, but the run did not record it
 
 The bag library's errors (:class:`auv_bag.BagError`) and the recorder's
 (:class:`auv_recorder.errors.RecorderError`, ``LiveError``) are their own packages'; the
@@ -24,7 +25,7 @@ were before this base existed.
 from __future__ import annotations
 
 __all__ = ['SilError', 'ScenarioError', 'PresetError', 'RunFailed', 'ReportError', 'ReplayError',
-           'LawError', 'USER_ERRORS']
+           'LawError', 'NoRecordError', 'USER_ERRORS']
 
 
 class SilError(Exception):
@@ -58,6 +59,11 @@ class ReplayError(SilError):
 class LawError(SilError, ValueError):
     """A control law is not registered, its plug-in does not load, or its parameters are
     not allowed (names the law and what is allowed)."""
+
+
+class NoRecordError(SilError, ValueError):
+    """A run's time series was asked for (``to_pandas()``), but the run was made without
+    recording it (``record=False``)."""
 
 
 def _user_errors() -> tuple[type[Exception], ...]:

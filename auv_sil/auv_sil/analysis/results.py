@@ -10,11 +10,12 @@ import math
 import pathlib
 from collections.abc import Iterable, Sequence
 from dataclasses import asdict, dataclass, field
+from typing import Any
 
 from auv_sil.sim.scenario import PAPER_DEPTHS_M, PAPER_ENCOUNTER_DEG, Scenario
 from auv_sil.sim.stats import RunStats, efficiency_pct
 
-__all__ = ['PAPER_TABLE_II', 'PAPER_TABLE_III', 'ResultRow', 'rows_with_efficiency', 'write_csv',
+__all__ = ['PAPER_TABLE_II', 'PAPER_TABLE_III', 'ResultRow', 'rows_with_efficiency', 'rows_to_pandas', 'write_csv',
            'read_csv', 'format_tables']
 
 # Seed paper, Table II (roll) and Table III (pitch): (encounter deg, depth m) ->
@@ -100,6 +101,20 @@ def rows_with_efficiency(rows: Sequence[ResultRow]) -> list[ResultRow]:
         r.roll_efficiency_pct = efficiency_pct(base.stats.roll_var_deg2, r.stats.roll_var_deg2)
         r.pitch_efficiency_pct = efficiency_pct(base.stats.pitch_var_deg2, r.stats.pitch_var_deg2)
     return list(rows)
+
+
+def rows_to_pandas(rows: Iterable[ResultRow]) -> Any:
+    """Result rows as a ``pandas.DataFrame``, one row per run, the columns of the results CSV
+    (:data:`CSV_COLUMNS`, then ``bag`` and extras; units in the names: ``roll_var_deg2``,
+    ``roll_efficiency_pct``, ``depth_m``; this table is in degrees, as the paper's). Values
+    are the rows' own (floats, enums as lower-case names). pandas is an optional dependency."""
+    import pandas as pd  # optional dependency
+
+    records = [r.as_dict() for r in rows]
+    columns = list(CSV_COLUMNS)
+    for rec in records:
+        columns += [k for k in rec if k not in columns]
+    return pd.DataFrame.from_records(records, columns=columns)
 
 
 def write_csv(path: pathlib.Path, rows: Iterable[ResultRow]) -> None:

@@ -22,6 +22,7 @@ from __future__ import annotations
 import math
 import time
 from dataclasses import dataclass, field
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -36,10 +37,11 @@ from auv_plant.sensing import Sensing
 from auv_waves.loads import HullWaveLoads
 from auv_waves.motion import BackwardDifference
 
+from auv_sil.errors import NoRecordError
 from auv_sil.sim.scenario import Scenario, core_params
 from auv_sil.sim.stats import RunStats, run_stats
 
-__all__ = ['Cores', 'build_cores', 'RunRecord', 'RunResult', 'run']
+__all__ = ['Cores', 'build_cores', 'RunRecord', 'RunResult', 'run', 'record_columns', 'NU_COLUMNS']
 
 
 @dataclass
@@ -86,6 +88,22 @@ class RunRecord:
     rate_cmd: NDArray[np.float64]  # (n, 4) rad/s
     nu: NDArray[np.float64]  # (n, 6) body velocity [u v w p q r] relative to the water (FRD)
 
+    def to_pandas(self) -> Any:
+        """The record as a ``pandas.DataFrame``: one row per control step k, indexed by t_k.
+
+        The index is ``t_s`` (s, sim time, t_k = k Tc). Columns are in SI units, the unit in
+        the name (radians, not degrees): ``phi_rad``, ``theta_rad`` (FRD),
+        ``wave_roll_moment_N_m``, ``wave_pitch_moment_N_m``, per fin i = 1..4
+        ``fin<i>_angle_rad``, ``fin<i>_rate_rad_s``, ``fin<i>_rate_cmd_rad_s``, and the body
+        velocity ``u_m_s``, ``v_m_s``, ``w_m_s``, ``p_rad_s``, ``q_rad_s``, ``r_rad_s``. The
+        values are the arrays' own (float64, not copied through any conversion).
+
+        pandas is an optional dependency of the bench: imported here only.
+        """
+        import pandas as pd  # optional dependency
+
+        return pd.DataFrame(record_columns(self), index=pd.Index(self.t, name='t_s'))
+
 
 @dataclass
 class RunResult:
@@ -102,6 +120,34 @@ class RunResult:
     def us_per_step(self) -> float:
         """Wall-clock microseconds per control step (all cores)."""
         return 1e6 * self.wall_s / max(self.steps, 1)
+
+    def to_pandas(self) -> Any:
+        """The run's time series as a ``pandas.DataFrame`` (:meth:`RunRecord.to_pandas`).
+
+        Raises :class:`auv_sil.errors.NoRecordError` for a run made with ``record=False``.
+        """
+        if self.record is None:
+            raise NoRecordError(f'run {self.scenario.label} was made with record=False: it has no time series; '
+                                f'run it with record=True')
+        return self.record.to_pandas()
+
+
+#: Body-velocity components of ``RunRecord.nu`` and their units, in the column names.
+NU_COLUMNS = ('u_m_s', 'v_m_s', 'w_m_s', 'p_rad_s', 'q_rad_s', 'r_rad_s')
+
+
+def record_columns(rec: RunRecord) -> dict[str, NDArray[np.float64]]:
+    """The columns of :meth:`RunRecord.to_pandas`, name -> (n,) array (views of the record's arrays)."""
+    cols: dict[str, NDArray[np.float64]] = {'phi_rad': rec.phi, 'theta_rad': rec.theta,
+                                            'wave_roll_moment_N_m': rec.wave_roll_moment,
+                                            'wave_pitch_moment_N_m': rec.wave_pitch_moment}
+    for name, array, unit in (('angle', rec.fin_angle, 'rad'), ('rate', rec.fin_rate, 'rad_s'),
+                              ('rate_cmd', rec.rate_cmd, 'rad_s')):
+        for i in range(array.shape[1]):
+            cols[f'fin{i + 1}_{name}_{unit}'] = array[:, i]
+    for i, name in enumerate(NU_COLUMNS):
+        cols[name] = rec.nu[:, i]
+    return cols
 
 
 def _fusable(cores: Cores) -> bool:

@@ -51,7 +51,8 @@ from auv_sil.sim.stats import RunStats, efficiency_pct
 from auv_sil.sweeps.spec import Batch, Plan, SpecError
 
 __all__ = ['SweepError', 'Progress', 'SweepResult', 'RunLog', 'connect', 'run_sweep', 'run_batch',
-           'summarise', 'write_summary', 'finish', 'mean_ci', 'read_rows', 'STAT_COLUMNS', 'SUMMARY_STATS']
+           'summarise', 'write_summary', 'finish', 'mean_ci', 'read_rows', 'read_sweep', 'rows_frame',
+           'STAT_COLUMNS', 'SUMMARY_STATS']
 
 STAT_COLUMNS = ['roll_var_deg2', 'pitch_var_deg2', 'roll_efficiency_pct', 'pitch_efficiency_pct',
                 'roll_std_deg', 'pitch_std_deg', 'roll_sig_amp_deg', 'pitch_sig_amp_deg',
@@ -331,6 +332,61 @@ def write_summary(path: pathlib.Path, records: Sequence[Mapping[str, Any]]) -> N
     tmp.replace(path)
 
 
+# ---------------------------------------------------------------------- DataFrames
+def _typed_column(values: Sequence[str]) -> list[Any]:
+    """A CSV column of strings as Python values: all ints, all floats (``''`` -> NaN; ``float``
+    reads ``repr`` back bit for bit), all ``true``/``false``, or the strings themselves. A
+    column with no value at all (``T1`` left to its default, ``none``) is NaN."""
+    filled = [v for v in values if v != '']
+    if not filled:
+        return [float('nan')] * len(values)
+    if filled and all(v in ('true', 'false') for v in filled) and len(filled) == len(values):
+        return [v == 'true' for v in values]
+    try:
+        if len(filled) == len(values):
+            return [int(v) for v in values]
+    except ValueError:
+        pass
+    try:
+        return [float(v) if v != '' else float('nan') for v in values]
+    except ValueError:
+        return list(values)
+
+
+def rows_frame(rows: Sequence[Mapping[str, str]], index: str) -> Any:
+    """CSV rows (strings, as :func:`read_rows` gives them) as a ``pandas.DataFrame`` indexed
+    by the column ``index``, each column typed by :func:`_typed_column`. pandas is an
+    optional dependency: imported here only."""
+    import pandas as pd  # optional dependency
+
+    columns = list(rows[0]) if rows else [index]
+    data = {c: _typed_column([r.get(c) or '' for r in rows]) for c in columns}
+    return pd.DataFrame(data, columns=columns).set_index(index)
+
+
+def read_sweep(folder: pathlib.Path | str, *, summary: bool = False) -> Any:
+    """A sweep folder's results as a ``pandas.DataFrame``.
+
+    ``summary`` False (default): ``runs.csv``, one row per run, indexed by ``run_id`` (a
+    partial last line left by a crash is left out). True: ``summary.csv``, one row per
+    condition, indexed by ``condition_id``. The columns are the files' own, whose names
+    carry their units (``roll_var_deg2``, ``roll_efficiency_mean_pct``, ``wall_s``: these
+    tables are in degrees, as the paper's); numbers read back bit for bit. Raises
+    :class:`SweepError` if the file is missing or is not a sweep's.
+    """
+    folder = pathlib.Path(folder)
+    path = folder / ('summary.csv' if summary else 'runs.csv') if folder.is_dir() else folder
+    key = 'condition_id' if summary else 'run_id'
+    try:
+        text = path.read_text()
+    except OSError as err:
+        raise SweepError(f'{path}: cannot be read ({err.strerror or err}); is it a sweep folder?') from err
+    rows = [r for r in csv.DictReader(io.StringIO(text)) if None not in r]
+    if not rows or key not in rows[0]:
+        raise SweepError(f'{path} is not a sweep {path.name} (no rows, or no {key} column)')
+    return rows_frame(rows, key)
+
+
 # ---------------------------------------------------------------------- the cluster
 @contextlib.contextmanager
 def connect(scheduler: str | None = None, *, n_workers: int | None = None,
@@ -403,6 +459,17 @@ class SweepResult:
     rows: dict[str, dict[str, str]]  # run_id -> row, for the plan's runs
     summary: list[dict[str, Any]]
     cut_bytes: int = 0  # bytes of a partial last line cut from runs.csv on opening
+
+    def to_pandas(self, *, summary: bool = False) -> Any:
+        """The plan's runs (``rows``, indexed by ``run_id``), or with ``summary`` its
+        conditions (``summary``, indexed by ``condition_id``), as a ``pandas.DataFrame``:
+        the columns of ``runs.csv`` / ``summary.csv`` (:func:`read_sweep`)."""
+        if summary:
+            import pandas as pd  # optional dependency
+
+            frame = pd.DataFrame([dict(r) for r in self.summary])
+            return frame.set_index('condition_id') if 'condition_id' in frame else frame
+        return rows_frame(list(self.rows.values()), 'run_id')
 
 
 def _pending(plan: Plan, log: RunLog) -> tuple[list[dict[str, Any]], int]:
