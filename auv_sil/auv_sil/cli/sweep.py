@@ -162,9 +162,10 @@ def cmd_sweep(args: argparse.Namespace) -> int:
             return 130
     rows, summary = (result.rows, result.summary) if result is not None else finish(plan, out)
     if not args.no_plots:
-        from auv_sil.sweeps.plots import make_plots
-        for path in make_plots(plan, summary, out):
-            print(f'plot: {path}')
+        from auv_sil.analysis.plots import save_figure
+        from auv_sil.sweeps.plots import sweep_figures
+        for name, fig in sweep_figures(plan, summary):
+            print(f'plot: {save_figure(fig, out / name)}')
     failed = sum(1 for r in rows.values() if r.get('status') != 'ok')
     if result is not None:
         rate = result.sim_s / result.wall_s if result.wall_s > 0 else float('nan')

@@ -1,4 +1,8 @@
-"""Plots of a sweep's summary, as PNG files (matplotlib, headless Agg canvas, no pyplot state).
+"""Plots of a sweep's summary: matplotlib figures (headless Agg canvas, no pyplot state).
+
+:func:`sweep_figures` draws them and returns (file name, :class:`~matplotlib.figure.Figure`)
+pairs without writing anything; :func:`make_plots` saves them as PNG files (what ``sil
+sweep`` does). The figures:
 
 - **Operability polars** (when the grid varies ``encounter_deg``): roll and pitch rms (all
   modes) and roll and pitch efficiency (controlled modes) against the encounter angle, one
@@ -18,12 +22,15 @@ from __future__ import annotations
 import math
 import pathlib
 from collections.abc import Mapping, Sequence
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-from auv_sil.analysis.plots import _figure, _save
+from auv_sil.analysis.plots import new_figure, save_figure
 from auv_sil.sweeps.spec import Plan
 
-__all__ = ['make_plots', 'POLAR_QUANTITIES', 'MAX_PANELS']
+if TYPE_CHECKING:
+    from matplotlib.figure import Figure
+
+__all__ = ['make_plots', 'sweep_figures', 'POLAR_QUANTITIES', 'MAX_PANELS']
 
 POLAR_QUANTITIES = {
     'roll_rms': ('roll_rms_deg', 'roll rms (deg)', False),
@@ -82,12 +89,19 @@ def _varied(plan: Plan, records: Sequence[Mapping[str, Any]], name: str) -> bool
 
 
 def make_plots(plan: Plan, summary: Sequence[Mapping[str, Any]], out_dir: pathlib.Path | str) -> list[pathlib.Path]:
-    """Write the plots the spec's varied fields allow into ``out_dir``; return their paths."""
+    """Save the figures of :func:`sweep_figures` into ``out_dir`` as PNG files; return their paths."""
     out_dir = pathlib.Path(out_dir)
+    return [save_figure(fig, out_dir / name) for name, fig in sweep_figures(plan, summary)]
+
+
+def sweep_figures(plan: Plan, summary: Sequence[Mapping[str, Any]]) -> list[tuple[str, Figure]]:
+    """The figures the spec's varied fields allow, each with its file name (``polar_roll_rms_off.png``,
+    ``efficiency_vs_hs_roll_integrated.png``, ...); nothing is written. ``summary``: the
+    records of :func:`auv_sil.sweeps.sweep.summarise` (``SweepResult.summary``)."""
     records = [r for r in summary if r.get('n_ok', 0) > 0]
     if not records:
         return []
-    paths: list[pathlib.Path] = []
+    figures: list[tuple[str, Figure]] = []
     modes = sorted({str(r['mode']) for r in records})
     cases = ['case'] if plan.spec.cases else []  # one panel (at least) per case
     if _varied(plan, records, 'encounter_deg'):
@@ -103,7 +117,7 @@ def make_plots(plan: Plan, summary: Sequence[Mapping[str, Any]], out_dir: pathli
                     continue
                 if not any(_finite(r[column]) for r in mine):
                     continue
-                paths += _polar(mine, column, label, curve, panel_fields, out_dir / f'polar_{qname}_{mode}',
+                figures += _polar(mine, column, label, curve, panel_fields, f'polar_{qname}_{mode}',
                                 title=f'{label}, mode {mode}\nagainst the encounter angle '
                                       f'(0 following, 90 beam, 180 head seas)')
     if _varied(plan, records, 'H13'):
@@ -117,9 +131,9 @@ def make_plots(plan: Plan, summary: Sequence[Mapping[str, Any]], out_dir: pathli
             for axis in ('roll', 'pitch'):
                 if not any(_finite(r[f'{axis}_efficiency_mean_pct']) for r in mine):
                     continue
-                paths += _vs_hs(mine, axis, curve, panel_fields, out_dir / f'efficiency_vs_hs_{axis}_{mode}',
+                figures += _vs_hs(mine, axis, curve, panel_fields, f'efficiency_vs_hs_{axis}_{mode}',
                                 title=f'{axis} efficiency against H1/3 (mean over seeds, 95 % CI), mode {mode}')
-    return paths
+    return figures
 
 
 def _colours(n: int) -> list:
@@ -129,17 +143,17 @@ def _colours(n: int) -> list:
     return [cmap(0.9 * i / max(n - 1, 1)) for i in range(n)]
 
 
-def _polar(records, column, label, curve, panel_fields, base: pathlib.Path, *, title: str) -> list[pathlib.Path]:
+def _polar(records, column, label, curve, panel_fields, base: str, *, title: str) -> list[tuple[str, Figure]]:
     panels = _groups(records, panel_fields)
     headings = sorted({r['encounter_deg'] for r in records})
     half = min(headings) >= 0.0 and max(headings) <= 180.0
     values = [r[column] for r in records if _finite(r[column])]
     lo = min(0.0, min(values))
     hi = max(values) if max(values) > lo else lo + 1.0
-    paths = []
+    figures: list[tuple[str, Figure]] = []
     for part, chunk in enumerate(_chunks(panels, MAX_PANELS)):
         rows, cols = _grid(len(chunk))
-        fig = _figure((360 * cols + 140, 330 * rows + 60))
+        fig = new_figure((360 * cols + 140, 330 * rows + 60))
         fig.suptitle(title, fontsize=9)
         for i, (key, members) in enumerate(chunk):
             ax = fig.add_subplot(rows, cols, i + 1, projection='polar')
@@ -163,17 +177,17 @@ def _polar(records, column, label, curve, panel_fields, base: pathlib.Path, *, t
             if curve and i == 0:
                 fig.legend(*ax.get_legend_handles_labels(), loc='lower left', fontsize=7, frameon=False)
         fig.subplots_adjust(left=0.06, right=0.97, bottom=0.06, top=0.80, hspace=0.45, wspace=0.35)
-        paths.append(_save(fig, base.with_name(_name(base.name, part))))
-    return paths
+        figures.append((_name(base, part), fig))
+    return figures
 
 
-def _vs_hs(records, axis, curve, panel_fields, base: pathlib.Path, *, title: str) -> list[pathlib.Path]:
+def _vs_hs(records, axis, curve, panel_fields, base: str, *, title: str) -> list[tuple[str, Figure]]:
     panels = _groups(records, panel_fields)
     mean, lo, hi = (f'{axis}_efficiency_mean_pct', f'{axis}_efficiency_lo_pct', f'{axis}_efficiency_hi_pct')
-    paths = []
+    figures: list[tuple[str, Figure]] = []
     for part, chunk in enumerate(_chunks(panels, MAX_PANELS)):
         rows, cols = _grid(len(chunk))
-        fig = _figure((420 * cols + 120, 300 * rows + 80))
+        fig = new_figure((420 * cols + 120, 300 * rows + 80))
         fig.suptitle(title, fontsize=10)
         for i, (key, members) in enumerate(chunk):
             ax = fig.add_subplot(rows, cols, i + 1)
@@ -197,5 +211,5 @@ def _vs_hs(records, axis, curve, panel_fields, base: pathlib.Path, *, title: str
             if curve and i == 0:
                 ax.legend(fontsize=6, ncol=2)
         fig.subplots_adjust(left=0.08, right=0.98, bottom=0.1, top=0.88, hspace=0.5, wspace=0.3)
-        paths.append(_save(fig, base.with_name(_name(base.name, part))))
-    return paths
+        figures.append((_name(base, part), fig))
+    return figures
