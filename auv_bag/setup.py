@@ -16,7 +16,10 @@ setup(
     zip_safe=False,
     maintainer='AUV stabilisation SIL team',
     maintainer_email='auv-stab-sil@example.com',
-    description="ROS-free rosbag2 (MCAP) bag library of the AUV stabilisation bench: writer, reader, recovery, metadata, CDR codecs and a bag's time series.",
+    description=(
+        'ROS-free rosbag2 (MCAP) bag library of the AUV stabilisation bench: writer, reader, '
+        "recovery, metadata, CDR codecs and a bag's time series."
+    ),
     license='Apache-2.0',
     entry_points={
         'console_scripts': [

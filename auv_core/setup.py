@@ -16,7 +16,11 @@ setup(
     zip_safe=False,
     maintainer='AUV stabilisation SIL team',
     maintainer_email='auv-stab-sil@example.com',
-    description='ROS-free vehicle description and core utilities of the AUV stabilisation bench: typed parameters, the NPS AUV II vehicle, fin, lift and actuator parameters, frames, the lockstep timing and the numba set-up.',
+    description=(
+        'ROS-free vehicle description and core utilities of the AUV stabilisation bench: typed '
+        'parameters, the NPS AUV II vehicle, fin, lift and actuator parameters, frames, the '
+        'lockstep timing and the numba set-up.'
+    ),
     license='Apache-2.0',
     entry_points={
         'console_scripts': [

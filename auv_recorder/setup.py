@@ -16,7 +16,10 @@ setup(
     zip_safe=False,
     maintainer='AUV stabilisation SIL team',
     maintainer_email='auv-stab-sil@example.com',
-    description='Vehicle-side MCAP (rosbag2) recorder node and the Foxglove live view of the AUV stabilisation bench; installs without the simulator, dask or matplotlib.',
+    description=(
+        'Vehicle-side MCAP (rosbag2) recorder node and the Foxglove live view of the AUV '
+        'stabilisation bench; installs without the simulator, dask or matplotlib.'
+    ),
     license='Apache-2.0',
     entry_points={
         'console_scripts': [

@@ -890,7 +890,7 @@ def table(res: dict) -> str:
         e = g[key]
         rows.append((f'graph RTF, {key} control, {e["runs"][0]["duration_s"]:g} s (median of {e["rtf"].get("n", 0)})',
                      f'{fmt(e["rtf"], ".3f")}  [{fmt(e["rtf"].get("min"), ".3f")} .. {fmt(e["rtf"].get("max"), ".3f")}]'))
-        rows.append((f'  wall per run incl. start/stop (s); start/stop overhead (s)',
+        rows.append(('  wall per run incl. start/stop (s); start/stop overhead (s)',
                      f'{fmt(e["wall_s"], ".1f")}; {fmt(e["overhead_s"], ".1f")}'))
         cpu = e['cpu_us_per_step']
         rows.append(('  CPU us/step plant / waves / controller / recorder = total',

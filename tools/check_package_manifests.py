@@ -43,7 +43,8 @@ from dataclasses import dataclass, field
 
 #: Python import name -> rosdep key. The keys are those of ros/rosdistro's rosdep/python.yaml
 #: where one exists; ``tools/rosdep.yaml`` defines the others (python3-zstandard, python3-lz4,
-#: python3-mcap-pip, python3-foxglove-sdk-pip, python3-dask-distributed-pip), as a stock ROS 2 Jazzy rosdep database has no key for them.
+#: python3-mcap-pip, python3-foxglove-sdk-pip, python3-dask-distributed-pip), as a stock ROS 2 Jazzy
+#: rosdep database has no key for them.
 IMPORT_KEYS: dict[str, str] = {
     'numpy': 'python3-numpy',
     'scipy': 'python3-scipy',

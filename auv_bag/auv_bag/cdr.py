@@ -23,9 +23,17 @@ sends as a serialized message).
 from __future__ import annotations
 
 import struct
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
+from typing import TYPE_CHECKING, TypeVar
 
 from auv_bag.errors import BagError
+
+if TYPE_CHECKING:
+    import numpy as np
+    from numpy.typing import NDArray
+
+_T = TypeVar('_T')
+_Floats = tuple[float, ...]  # a fixed-size float64 group as struct unpacks it
 
 __all__ = ['CdrError', 'stamp_ns', 'Encoder', 'odometry_encoder', 'imu_encoder', 'joint_state_encoder',
            'wrench_encoder', 'clock_encoder', 'fin_rate_encoder', 'controller_state_encoder',
@@ -87,6 +95,8 @@ def stamp_ns(data: bytes) -> int:
     """
     if len(data) < 12:
         raise CdrError(f'{len(data)} bytes are shorter than a CDR time stamp (12)')
+    sec: int
+    nsec: int
     sec, nsec = (_stamp if data[1] & 1 else _stamp_be).unpack_from(data, 4)
     return sec * _NSEC + nsec
 
@@ -98,6 +108,8 @@ def is_little_endian(data: bytes) -> bool:
 
 def _stamp_le(data: bytes) -> int:
     """:func:`stamp_ns` of the little-endian layout the decoders read (no checks)."""
+    sec: int
+    nsec: int
     sec, nsec = _stamp.unpack_from(data, 4)
     return sec * _NSEC + nsec
 
@@ -287,13 +299,14 @@ def controller_state_encoder(frame_id: str = 'base_link') -> Encoder:
 # ---------------------------------------------------------------------------- decoders
 def _skip_header(data: bytes) -> int:
     """Offset just after ``std_msgs/Header`` (stamp + frame_id)."""
-    n = _u32(data, 12)[0]
+    n: int = _u32(data, 12)[0]
     return 16 + n
 
 
 def _skip_string(data: bytes, off: int) -> int:
     off = _align(off, 4)
-    return off + 4 + _u32(data, off)[0]
+    n: int = _u32(data, off)[0]
+    return off + 4 + n
 
 
 def _f64_seq(data: bytes, off: int) -> tuple[tuple[float, ...], int]:
@@ -305,8 +318,8 @@ def _f64_seq(data: bytes, off: int) -> tuple[tuple[float, ...], int]:
     return struct.unpack_from(f'<{n}d', data, off), off + 8 * n
 
 
-def _checked(name: str, fn):
-    def wrapper(data: bytes):
+def _checked(name: str, fn: Callable[[bytes], _T]) -> Callable[[bytes], _T]:
+    def wrapper(data: bytes) -> _T:
         try:
             return fn(data)
         except (struct.error, IndexError, TypeError) as err:
@@ -316,7 +329,7 @@ def _checked(name: str, fn):
     return wrapper
 
 
-def _odometry(data: bytes):
+def _odometry(data: bytes) -> tuple[int, _Floats, _Floats]:
     """(t_ns, pose (7,) [x y z qx qy qz qw], twist (6,) [vx vy vz wx wy wz]) of an Odometry."""
     off = _align(_skip_string(data, _skip_header(data)), 8)
     pose = _d7.unpack_from(data, off)
@@ -324,7 +337,7 @@ def _odometry(data: bytes):
     return _stamp_le(data), pose, twist
 
 
-def odometry_columns(raws: list[bytes]):
+def odometry_columns(raws: list[bytes]) -> tuple[NDArray[np.int64], NDArray[np.float64]] | None:
     """Stamps (n,) int64 ns and orientations (n, 4) [qx qy qz qw] of many Odometry messages
     at once, read as arrays, when they share one layout: little-endian, the same length, the
     same frame ids (a recorder's bag of one publisher). None otherwise (decode them one by
@@ -355,34 +368,34 @@ def odometry_columns(raws: list[bytes]):
     return sec * _NSEC + nsec, quat
 
 
-def _imu(data: bytes):
+def _imu(data: bytes) -> tuple[int, _Floats, _Floats, _Floats]:
     """(t_ns, orientation (4,) xyzw, angular velocity (3,), linear acceleration (3,)) of an Imu."""
     off = _align(_skip_header(data), 8)
     return (_stamp_le(data), _d4.unpack_from(data, off), _d3.unpack_from(data, off + 104),
             _d3.unpack_from(data, off + 200))
 
 
-def _joint_state(data: bytes):
+def _joint_state(data: bytes) -> tuple[int, tuple[str, ...], _Floats, _Floats]:
     """(t_ns, names, position, velocity) of a JointState (tuples; effort is not read)."""
     names, pos, vel, _ = _joint_fields(data)
     return _stamp_le(data), names, pos, vel
 
 
-def _joint_state_effort(data: bytes):
+def _joint_state_effort(data: bytes) -> tuple[int, tuple[str, ...], _Floats, _Floats, _Floats]:
     """(t_ns, names, position, velocity, effort) of a JointState (tuples)."""
     names, pos, vel, off = _joint_fields(data)
     return _stamp_le(data), names, pos, vel, _f64_seq(data, off)[0]
 
 
-def _joint_fields(data: bytes):
+def _joint_fields(data: bytes) -> tuple[tuple[str, ...], _Floats, _Floats, int]:
     """(names, position, velocity, offset after velocity) of a JointState."""
     off = _align(_skip_header(data), 4)
-    count = _u32(data, off)[0]
+    count: int = _u32(data, off)[0]
     off += 4
-    names = []
+    names: list[str] = []
     for _ in range(count):
         off = _align(off, 4)
-        n = _u32(data, off)[0]
+        n: int = _u32(data, off)[0]
         names.append(bytes(data[off + 4:off + 3 + n]).decode())
         off += 4 + n
     pos, off = _f64_seq(data, off)
@@ -390,27 +403,27 @@ def _joint_fields(data: bytes):
     return tuple(names), pos, vel, off
 
 
-def _wrench(data: bytes):
+def _wrench(data: bytes) -> tuple[int, _Floats]:
     """(t_ns, (fx fy fz tx ty tz)) of a WrenchStamped."""
     return _stamp_le(data), _d6.unpack_from(data, _align(_skip_header(data), 8))
 
 
-def _fin_rate(data: bytes):
+def _fin_rate(data: bytes) -> tuple[int, _Floats]:
     """(t_ns, rate (4,)) of a FinRateCommand."""
     return _stamp_le(data), _d4.unpack_from(data, _align(_skip_header(data), 8))
 
 
-def _clock(data: bytes):
+def _clock(data: bytes) -> int:
     """t_ns of a Clock."""
     return _stamp_le(data)
 
 
-def _elevation(data: bytes):
+def _elevation(data: bytes) -> tuple[int, float]:
     """(t_ns, elevation) of a WaveElevation."""
     return _stamp_le(data), _d1.unpack_from(data, _align(_skip_header(data), 8))[0]
 
 
-def _controller_state(data: bytes):
+def _controller_state(data: bytes) -> tuple[int, _Floats, tuple[int, int, int, int, int]]:
     """(t_ns, [s1, s2, eps1, eps2, M_roll, M_pitch] (6,), (mode, disturbance, saturated,
     input_fault, fault)) of a ControllerState: the groups and bytes of
     :func:`controller_state_encoder`."""
@@ -422,13 +435,13 @@ def _controller_state(data: bytes):
     return _stamp_le(data), values, (mode, disturbance, saturated, input_fault, fault)
 
 
-def _twist_covariance(data: bytes):
+def _twist_covariance(data: bytes) -> tuple[int, _Floats, _Floats]:
     """(t_ns, twist (6,) [vx vy vz wx wy wz], covariance (36,)) of a TwistWithCovarianceStamped."""
     off = _align(_skip_header(data), 8)
     return _stamp_le(data), _d6.unpack_from(data, off), _d36.unpack_from(data, off + 48)
 
 
-def _pose_covariance(data: bytes):
+def _pose_covariance(data: bytes) -> tuple[int, _Floats, _Floats]:
     """(t_ns, pose (7,) [x y z qx qy qz qw], covariance (36,)) of a PoseWithCovarianceStamped."""
     off = _align(_skip_header(data), 8)
     return _stamp_le(data), _d7.unpack_from(data, off), _d36.unpack_from(data, off + 56)

@@ -43,7 +43,6 @@ from mcap.records import (
     Statistics,
 )
 
-from .records import CHUNK_HEAD, MCAP_MAGIC, MESSAGE_HEAD, RECORD_HEAD, chunk_data
 from .errors import (
     BagCorruptError,
     BagTruncatedError,
@@ -51,6 +50,7 @@ from .errors import (
     NotABagError,
     TypeResolutionError,
 )
+from .records import CHUNK_HEAD, MCAP_MAGIC, MESSAGE_HEAD, RECORD_HEAD, chunk_data
 
 __all__ = [
     "BagMessage",

@@ -18,7 +18,7 @@ from typing import Any
 from mcap.opcode import Opcode
 from mcap.records import ChunkIndex, Metadata, MetadataIndex, Statistics
 
-from .records import MESSAGE_HEAD, RECORD_HEAD, chunk_data, message_index_record, record_bytes, write_summary
+from .errors import BagError, NotABagError
 from .metadata import (
     TopicSummary,
     bagfile_information,
@@ -28,7 +28,7 @@ from .metadata import (
     write_metadata_yaml,
 )
 from .reader import BagReader, Block, FileScan
-from .errors import BagError, NotABagError
+from .records import MESSAGE_HEAD, RECORD_HEAD, chunk_data, message_index_record, record_bytes, write_summary
 
 __all__ = ["RecoveryReport", "recover"]
 

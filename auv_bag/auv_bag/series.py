@@ -16,7 +16,7 @@ from __future__ import annotations
 import pathlib
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 from numpy.typing import NDArray
@@ -401,7 +401,7 @@ def read_attitude(bag: pathlib.Path | str) -> Attitude:
         if columns is not None:
             stamps, quat = columns
             phi, theta = roll_pitch_ned_from_quaternions_enu(quat)
-            return Attitude(stamps * 1e-9, phi, theta, bool(reader.truncated))
+            return Attitude(cast(NDArray[np.float64], stamps * 1e-9), phi, theta, bool(reader.truncated))
     odom = read_series(reader, [ODOM])[ODOM]
     phi, theta = _roll_pitch(odom)
     return Attitude(odom.t, phi, theta, bool(reader.truncated))

@@ -52,15 +52,7 @@ from mcap.records import (
     Statistics,
 )
 
-from .records import (
-    LIBRARY,
-    MCAP_MAGIC,
-    MCAP_PROFILE,
-    MESSAGE_RECORD_HEAD,
-    message_index_record,
-    record_bytes,
-    write_summary,
-)
+from .errors import BagError, BagExistsError, BagWriteError
 from .metadata import (
     SERIALIZATION_FORMAT,
     QosProfile,
@@ -72,8 +64,16 @@ from .metadata import (
     render_metadata_yaml,
     write_metadata_yaml,
 )
-from .errors import BagError, BagExistsError, BagWriteError
 from .msgdefs import MessageDefinition, message_definition
+from .records import (
+    LIBRARY,
+    MCAP_MAGIC,
+    MCAP_PROFILE,
+    MESSAGE_RECORD_HEAD,
+    message_index_record,
+    record_bytes,
+    write_summary,
+)
 
 __all__ = ["BagWriter", "Compression"]
 

@@ -42,8 +42,8 @@ from collections.abc import Iterable
 from dataclasses import dataclass
 from enum import Enum
 
-from auv_core.spec import check_fields, param
 from auv_core.errors import CoreParamError
+from auv_core.spec import check_fields, param
 
 __all__ = [
     'ActuatorMode',

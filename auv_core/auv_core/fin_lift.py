@@ -36,8 +36,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from auv_core.spec import Spec, check_value, format_value, param
 from auv_core.errors import CoreInputError, CoreParamError
+from auv_core.spec import Spec, check_value, format_value, param
 from auv_core.vehicle import check_named_fields
 
 __all__ = [
@@ -199,7 +199,11 @@ def fin_authority(params: FinLiftParams, speed: float, angle_max: float) -> FinA
     check_value('angle_max', angle_max, _ANGLE_MAX_SPEC, error=CoreParamError)
     c, d = params.moment_rows(speed)
     F = float(params.shape(angle_max))
-    f_inv = (lambda v: 0.5 * np.arcsin(2.0 * v)) if params.law == 'sincos' else (lambda v: v)
+    sincos = params.law == 'sincos'
+
+    def f_inv(v: NDArray[np.float64]) -> NDArray[np.float64]:
+        return 0.5 * np.arcsin(2.0 * v) if sincos else v
+
     fr = F * np.sign(c)
     fp = F * np.sign(d)
     rp, _ = _max_with_zero(c, d, F)

@@ -41,6 +41,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import cast
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -193,7 +194,7 @@ def fin_force(omega: ArrayLike, omegadot: ArrayLike, fins: FinParams) -> NDArray
     """
     w = np.asarray(omega, dtype=float)
     wd = np.asarray(omegadot, dtype=float)
-    return fins.a1 * w * np.abs(w) + fins.a2 * wd
+    return cast(NDArray[np.float64], fins.a1 * w * np.abs(w) + fins.a2 * wd)
 
 
 def fin_wrench(

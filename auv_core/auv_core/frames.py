@@ -22,6 +22,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from typing import cast
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -97,23 +98,23 @@ _BODY6 = np.array([1.0, -1.0, -1.0, 1.0, -1.0, -1.0])
 
 def frd_to_flu_twist(t: ArrayLike) -> NDArray[np.float64]:
     """Body twist (6,) [u v w p q r] FRD -> [vx vy vz wx wy wz] FLU (m/s, rad/s)."""
-    return _v6(t) * _BODY6
+    return cast(NDArray[np.float64], _v6(t) * _BODY6)
 
 
 def flu_to_frd_twist(t: ArrayLike) -> NDArray[np.float64]:
     """Body twist (6,) FLU -> FRD."""
-    return _v6(t) * _BODY6
+    return cast(NDArray[np.float64], _v6(t) * _BODY6)
 
 
 def frd_to_flu_wrench(w: ArrayLike) -> NDArray[np.float64]:
     """Body wrench (6,) [X Y Z K M N] FRD -> [fx fy fz tx ty tz] FLU (N, N m), moments
     about the same origin."""
-    return _v6(w) * _BODY6
+    return cast(NDArray[np.float64], _v6(w) * _BODY6)
 
 
 def flu_to_frd_wrench(w: ArrayLike) -> NDArray[np.float64]:
     """Body wrench (6,) FLU -> FRD."""
-    return _v6(w) * _BODY6
+    return cast(NDArray[np.float64], _v6(w) * _BODY6)
 
 
 # The same maps on plain floats, for the nodes' 1 kHz message edge (no array per call; the
@@ -189,7 +190,7 @@ def euler_zyx_to_quaternion(phi: float, theta: float, psi: float) -> NDArray[np.
 def quaternion_to_euler_zyx(q: ArrayLike) -> tuple[float, float, float]:
     """Quaternion (4,) [x, y, z, w] (normalised here) -> ZYX Euler (phi, theta, psi) (rad),
     phi, psi in [-pi, pi], theta in [-pi/2, pi/2] (Fossen 2011, eq. 2.65)."""
-    x, y, z, w = (float(c) for c in q)
+    x, y, z, w = (float(c) for c in np.asarray(q, dtype=float))
     return euler_from_quaternion(x, y, z, w)
 
 
@@ -230,7 +231,7 @@ def quaternion_enu_from_euler_ned(phi: float, theta: float, psi: float) -> tuple
 def quaternion_enu_to_euler_ned(q: ArrayLike) -> tuple[float, float, float]:
     """REP-103 quaternion (4,) [x, y, z, w] of FLU in ENU -> NED/FRD ZYX Euler
     (phi, theta, psi) (rad)."""
-    x, y, z, w = map(float, q)
+    x, y, z, w = map(float, np.asarray(q, dtype=float))
     return euler_enu_to_ned(*euler_from_quaternion(x, y, z, w))
 
 

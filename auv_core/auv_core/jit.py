@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import os
 import sys
+from typing import Any
 
 __all__ = ['COMPILED', 'njit', 'reference_forced']
 
@@ -35,7 +36,7 @@ def reference_forced() -> bool:
 COMPILED = not reference_forced()
 
 
-def njit(*args, **kwargs):
+def njit(*args: Any, **kwargs: Any) -> Any:
     """``numba.njit`` with the project's defaults (cache on, no fastmath, no error model change)."""
     kwargs.setdefault('cache', True)
     kwargs.setdefault('fastmath', False)

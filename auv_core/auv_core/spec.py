@@ -23,8 +23,8 @@ Pure Python: no rclpy, no numpy (the cores import it).
 from __future__ import annotations
 
 import dataclasses
-import functools
 import enum
+import functools
 import math
 import typing
 from collections.abc import Mapping, Sequence
@@ -117,7 +117,7 @@ def derived(cls: type, name: str, **changes: Any) -> Any:
     return dataclasses.field(**kwargs)
 
 
-def _field(cls: type, name: str) -> dataclasses.Field:
+def _field(cls: type, name: str) -> dataclasses.Field[Any]:
     for f in dataclasses.fields(cls):
         if f.name == name:
             return f
@@ -126,7 +126,7 @@ def _field(cls: type, name: str) -> dataclasses.Field:
 
 def spec_of(cls: type, name: str) -> Spec:
     """The :class:`Spec` of field ``name`` of dataclass ``cls``."""
-    spec = _field(cls, name).metadata.get('spec')
+    spec: Spec | None = _field(cls, name).metadata.get('spec')
     if spec is None:
         raise KeyError(f'{cls.__name__}.{name} has no parameter spec (declare it with param())')
     return spec
@@ -211,7 +211,7 @@ def check_value(name: str, value: Any, spec: Spec, kind: type | None = float, *,
     return value  # other kinds (tuples, nested dataclasses) are checked by their owner
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _type_hints(cls: type) -> dict[str, Any]:
     # typing.get_type_hints evaluates every annotation string of the class and its bases:
     # about 1 ms per call, and a Scenario check makes dozens (a sweep plans thousands)

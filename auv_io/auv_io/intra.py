@@ -74,7 +74,7 @@ class IntraProcess:
     """The queue of one process's intra-process deliveries (see the module docstring)."""
 
     def __init__(self) -> None:
-        self._queue: deque[tuple[Callable[..., Any], bytes, dict | None]] = deque()
+        self._queue: deque[tuple[Callable[..., Any], bytes, dict[str, Any] | None]] = deque()
         self.topics: dict[str, int] = {}  # wired topic -> local readers
         self.delivered = 0
 

@@ -80,7 +80,7 @@ def init_process(args: Sequence[str] | None) -> bool:
 
 def install_stop_handlers() -> None:
     """SIGINT / SIGTERM set :data:`STOP` (the loops end on it, the node drains and exits)."""
-    def on_stop(*_args) -> None:
+    def on_stop(*_args: object) -> None:
         if not STOP.is_set():
             # A node still alive this long after the stop signal (drain <= 2 s) is stuck: its
             # log gets every thread's stack before the runner's 10 s grace ends in SIGKILL.

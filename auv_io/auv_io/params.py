@@ -10,7 +10,6 @@ choices) use :func:`declare` with their own range.
 from __future__ import annotations
 
 import enum
-import math
 from collections.abc import Iterable, Sequence
 from typing import Any
 
@@ -132,10 +131,11 @@ def declare_field(node: Node, cls: type, field: str, *, name: str | None = None,
 
 def declare_clock_source(node: Node) -> str:
     """The ``clock_source`` parameter of the lockstep nodes (see :class:`StampClock`)."""
-    return declare(node, 'clock_source', 'topic',
+    source: str = declare(node, 'clock_source', 'topic',
                    'with use_sim_time: topic = subscribe /clock (rclpy default); stamps = follow the '
                    'stamps of the lockstep messages (no /clock reader, used by the SIL runner)',
-                   choices=['topic', 'stamps'])
+                          choices=['topic', 'stamps'])
+    return source
 
 
 def parse_counts(entries: Iterable[str], what: str) -> dict[str, int]:

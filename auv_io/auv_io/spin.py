@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from typing import Any
 
 from rclpy.clock import ClockType
@@ -27,7 +27,8 @@ __all__ = ['LeanSpinner', 'StampClock', 'spin_until_quiet', 'wait_for_matches', 
 
 def stamp_to_ns(stamp: Any) -> int:
     """builtin_interfaces/Time -> integer nanoseconds."""
-    return stamp.sec * 1_000_000_000 + stamp.nanosec
+    ns: int = stamp.sec * 1_000_000_000 + stamp.nanosec
+    return ns
 
 
 def ns_to_stamp(ns: int, stamp: Any) -> Any:
@@ -54,9 +55,9 @@ class StampClock:
     """
 
     def __init__(self, node: Node, source: str) -> None:
-        ts = getattr(node, '_time_source', None)
+        ts: Any = getattr(node, '_time_source', None)  # rclpy's TimeSource (private attributes)
         self.active = source == 'stamps' and ts is not None and ts.ros_time_is_active
-        self._ts = ts
+        self._ts: Any = ts
         self._last = -1
         if self.active:
             sub = getattr(ts, '_clock_sub', None)
@@ -66,7 +67,7 @@ class StampClock:
 
     # The Time of the latest stamp, shared by the StampClocks of one process (nodes composed
     # in one process set their clocks to the same stamp in every step).
-    _shared: list = [-1, None]
+    _shared: list[Any] = [-1, None]
 
     def set(self, t_ns: int) -> None:
         """Move the node's sim clock to ``t_ns`` (ignored unless newer than the last)."""
@@ -162,7 +163,7 @@ class LeanSpinner:
         return self._take([by_ptr[ptr] for ptr in ws.get_ready_entities('subscription')])
 
     @staticmethod
-    def _take(entries) -> int:
+    def _take(entries: Iterable[tuple[Any, ...]]) -> int:
         """Take every message ready on ``entries`` and hand each to its callback."""
         n = 0
         for handle, msg_type, raw, cb, with_info in entries:

@@ -473,7 +473,7 @@ class Plant:
         if self._servo_mode:
             servo = self._servo
             servo.command_rate((c0, c1, c2, c3), tc)
-            for j in range(n_sub):
+            for _ in range(n_sub):
                 # the servo's exact motion over the sub-step gives each fin's (constant)
                 # acceleration for the RK4 of the body and the flapping terms; the fin state
                 # is then the servo's own (the RK4's fin angle differs by O(h^3))

@@ -26,7 +26,6 @@ import math
 import sys
 import time
 
-import rclpy
 from auv_stab_msgs.msg import FinRateCommand
 from geometry_msgs.msg import PoseWithCovarianceStamped, TwistWithCovarianceStamped, WrenchStamped
 from nav_msgs.msg import Odometry

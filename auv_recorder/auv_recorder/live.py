@@ -25,17 +25,17 @@ from __future__ import annotations
 
 import contextlib
 import errno
-import os
-import pathlib
 import socket
 import threading
 import time
-from collections.abc import Iterable, Sequence
-from dataclasses import dataclass
+from collections.abc import Callable, Iterable
+from typing import TYPE_CHECKING, Any, cast
 
 from auv_core.spec import Spec, check_value
-
 from auv_recorder.errors import LiveError
+
+if TYPE_CHECKING:
+    from foxglove.websocket import ServerListener
 
 __all__ = ['DEFAULT_HOST', 'DEFAULT_PORT', 'LiveError', 'LiveServer', 'check_live_options',
            'check_port_free']
@@ -133,7 +133,9 @@ class LiveServer:
         self._subs = _Subscriptions()
         try:
             self._server = foxglove.start_server(name=name, host=host, port=port, context=self._context,
-                                                 capabilities=[Capability.Time], server_listener=self._subs,
+                                                 capabilities=[Capability.Time],
+                                                 # the SDK calls on_subscribe / on_unsubscribe only
+                                                 server_listener=cast('ServerListener', self._subs),
                                                  message_backlog_size=backlog)
         except RuntimeError as err:  # FoxgloveError: Failed to bind port: ... (os error N)
             text = str(err)
@@ -142,8 +144,8 @@ class LiveServer:
             raise LiveError(_bind_text(host, port, OSError(code, text)) if code else
                             f'cannot start the live view on {host}:{port}: {text}') from err
         self.port = self._server.port
-        self._channels: dict[str, object] = {}  # topic -> the SDK's channel
-        self._log: dict[str, object] = {}  # topic -> its bound log function
+        self._channels: dict[str, Any] = {}  # topic -> the SDK's channel
+        self._log: dict[str, Callable[..., Any]] = {}  # topic -> its bound log function
         self._seen: dict[str, int] = {}  # topic -> messages offered (decimation counter)
         self.sent: dict[str, int] = {}  # topic -> messages handed to the server for a subscriber
         self._time_ns = -1

@@ -19,16 +19,16 @@ from __future__ import annotations
 
 import sys
 
+from rclpy.node import Node
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+from auv_bag import BagError
 from auv_bag.cdr import CdrError, stamp_ns
 from auv_io.contract import TOPIC_TYPES
 from auv_io.errors import ParamError
 from auv_io.lifecycle import run_node, stop_requested
 from auv_io.params import declare, parse_topic_types
 from auv_io.spin import LeanSpinner
-from rclpy.node import Node
-from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
-
-from auv_bag import BagError
 from auv_recorder.live import DEFAULT_HOST, DEFAULT_PORT, MAX_DECIMATE, LiveError, LiveServer
 from auv_recorder.recorder_node import message_class
 

@@ -22,8 +22,8 @@ Parameter ``qos``:
 SIGINT / SIGTERM: stop taking new work, drain what DDS already delivered, close the bag
 (summary, footer, metadata.yaml), and say in the ``CLOSED`` line (``missing=N``, with one
 ``ERROR`` line per topic) how many samples its writers published that are not in the bag,
-from their publication sequence numbers (``auv_recorder.seq_ledger``). A killed recorder leaves a bag readable up to its last
-complete chunk (``auv_bag``). Run alone:
+from their publication sequence numbers (``auv_recorder.seq_ledger``). A killed recorder leaves a
+bag readable up to its last complete chunk (``auv_bag``). Run alone:
 ``tools/ros2run auv_sil recorder_node --ros-args -p output:=bags/manual``.
 """
 from __future__ import annotations
@@ -34,18 +34,18 @@ import pathlib
 import sys
 import time
 
-from auv_bag.cdr import stamp_ns as cdr_stamp_ns
-from auv_io.contract import OPTIONAL_TOPICS, QOS_LOCKSTEP, TOPIC_TYPES
-from auv_io.errors import ParamError
-from auv_io.lifecycle import run_node, stop_requested
-from auv_io.params import declare, declare_clock_source, parse_topic_types
-from auv_io.spin import LeanSpinner, spin_until_quiet, StampClock
 from rclpy.node import Node
 from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from auv_bag import BagError, BagWriter, QosProfile
-from auv_recorder.live import DEFAULT_HOST, MAX_DECIMATE, LiveError, LiveServer
+from auv_bag.cdr import stamp_ns as cdr_stamp_ns
 from auv_bag.msgdefs import message_definition
+from auv_io.contract import OPTIONAL_TOPICS, QOS_LOCKSTEP, TOPIC_TYPES
+from auv_io.errors import ParamError
+from auv_io.lifecycle import run_node, stop_requested
+from auv_io.params import declare, declare_clock_source, parse_topic_types
+from auv_io.spin import LeanSpinner, StampClock, spin_until_quiet
+from auv_recorder.live import DEFAULT_HOST, MAX_DECIMATE, LiveError, LiveServer
 from auv_recorder.seq_ledger import SequenceLedger
 
 __all__ = ['RecorderNode', 'message_class', 'cdr_stamp_ns', 'main']

@@ -65,7 +65,8 @@ class SequenceLedger:
         for topic, e in self.topics.items():
             if not e.single_writer:
                 continue
-            n = e.missing_in_span + (e.missing_before if count_before_first else 0)
+            # both are ints for a single writer (None only for several)
+            n = (e.missing_in_span or 0) + ((e.missing_before or 0) if count_before_first else 0)
             if n:
                 out[topic] = n
         return out

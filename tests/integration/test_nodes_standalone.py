@@ -2,7 +2,6 @@
 declares its parameters, and ends cleanly on SIGINT."""
 from __future__ import annotations
 
-import os
 import pathlib
 import signal
 import subprocess

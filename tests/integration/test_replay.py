@@ -19,7 +19,6 @@ the same way. Every wait has a deadline (the runner's start-up and lockstep time
 from __future__ import annotations
 
 import json
-import os
 import pathlib
 import subprocess
 import sys
@@ -33,7 +32,7 @@ from auv_sil import cli
 from auv_bag import BagReader, BagWriter
 from auv_sil.graph.replay import ELEVATION, WRENCH, cdr_stamp_ns, compare_topic
 from auv_sil.analysis.provenance import CUSTOM_DATA_KEY
-from auv_sil.graph.runner import claim_domain, find_executable
+from auv_sil.graph.runner import find_executable
 from auv_sil.sim.scenario import Scenario
 
 DURATION, TRANSIENT = 2.0, 0.5
@@ -277,7 +276,7 @@ def test_play_publishes_the_bytes_paced_by_log_time(ros_env, tmp_path):
         proc = subprocess.Popen([sys.executable, '-m', 'auv_sil.cli', 'play', str(bag), '--rate', str(rate),
                                  '--wait-subscribers', '1', '--wait-timeout', '30'], env=ros_env,
                                 stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-        wait_for(lambda: len(got) >= 50 and len(wrenches) >= 50 or proc.poll() not in (None, 0), 60.0,
+        wait_for(lambda: (len(got) >= 50 and len(wrenches) >= 50) or proc.poll() not in (None, 0), 60.0,
                  spin=lambda dt: ex.spin_once(timeout_sec=dt), what='50 played messages per topic')
         out, err = proc.communicate(timeout=30)
         assert proc.returncode == 0, err

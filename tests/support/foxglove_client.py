@@ -64,7 +64,7 @@ class FoxgloveClient:
             try:
                 return await websockets.connect(self.url, subprotocols=[SUBPROTOCOL], open_timeout=5,
                                                 max_size=None)
-            except (OSError, websockets.InvalidHandshake, asyncio.TimeoutError):
+            except (TimeoutError, OSError, websockets.InvalidHandshake):
                 if time.monotonic() > end or self._stop.is_set():
                     raise
                 await asyncio.sleep(0.05)
@@ -76,7 +76,7 @@ class FoxgloveClient:
             while not self._stop.is_set():
                 try:
                     frame = await asyncio.wait_for(ws.recv(), 0.2)
-                except asyncio.TimeoutError:
+                except TimeoutError:
                     continue
                 except websockets.ConnectionClosed:
                     return

@@ -38,7 +38,6 @@ from auv_controller.params import ControllerInputError, ControlMode, ModelTerms
 from auv_plant import fin_actuator, plant_jit
 from auv_core.actuator import ActuatorMode, ActuatorParams
 from auv_core.frames import roll_pitch_via_rep103
-from auv_core.fins import FinParams
 from auv_plant.model import Plant
 from auv_plant.errors import PlantInputError
 from auv_sil.sim import engine

@@ -330,7 +330,6 @@ def test_bad_dt_and_params_raise_one_line() -> None:
 def test_wrench_and_elevation_share_one_evaluation_of_the_sea():
     """The wave node's combined call: the same wrench bit for bit, the elevation to rounding."""
     from auv_waves.loads import HullWaveLoads
-    from auv_waves.params import WaveParams
 
     model = HullWaveLoads(general_wave_params(encounter_deg=45.0, seed=3), 1e-3)
     rng = np.random.default_rng(5)

@@ -35,7 +35,7 @@ def _roll_plant(disturbance, w_o: float, duration: float, noise: float = 0.0, se
         return p, (DAMP * p - ZGW * math.sin(phi) + disturbance(t)) / I_R
 
     t = 0.0
-    for k in range(int(round(duration / T))):
+    for _ in range(int(round(duration / T))):
         pm = p + noise * rng.standard_normal()
         dh = eso.update(pm, -ZGW * math.sin(phi), 0.0)
         t_log.append(t)

@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from auv_waves import HullWaveLoads, PhaseReference, WaveParams, encounter_frequency, regular_sea
+from auv_waves import HullWaveLoads, PhaseReference, encounter_frequency, regular_sea
 from auv_waves.sea import depth_attenuation, sea_from_params, wave_number
 from support.core_defaults import general_wave_params
 

@@ -216,7 +216,7 @@ def _print_progress(prefix: str):
 
 def cmd_run(args: argparse.Namespace) -> int:
     """One scenario through the node graph."""
-    from auv_sil.analysis.results import format_tables, write_csv
+    from auv_sil.analysis.results import write_csv
     from auv_sil.graph.runner import RunFailed, run_graph
 
     s = _base_scenario(args)
@@ -506,7 +506,7 @@ def _live_args(p: argparse.ArgumentParser, when: str) -> None:
 
 def _play_live(args: argparse.Namespace) -> int:
     """``sil play BAG --live``: the bag through the live view's server, paced at --rate."""
-    from auv_recorder.live import LiveError, LiveServer, check_live_options
+    from auv_recorder.live import LiveServer, check_live_options
     from auv_sil.graph.replay import serve_bag
 
     try:
@@ -516,7 +516,7 @@ def _play_live(args: argparse.Namespace) -> int:
             print(f'live view: {server.url} (Foxglove: Open connection, Foxglove WebSocket)', flush=True)
             res = serve_bag(args.bag, server, rate=args.rate, topics=args.topics, delay_s=args.delay,
                             wait_subscribers=args.wait_subscribers, wait_timeout_s=args.wait_timeout)
-    except (LiveError, *_bag_error_types()) as err:
+    except USER_ERRORS as err:  # LiveError is a RecorderError; a bad bag a BagError
         print(f'ERROR: {err}', file=sys.stderr)
         return 2
     print(f'served {res.messages} messages on {len(res.sent)} topics, {res.bag_span_s:.3f} s of the bag in '

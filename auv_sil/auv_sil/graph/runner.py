@@ -49,7 +49,7 @@ from auv_sil.errors import RunFailed
 from auv_recorder.live import LiveError, check_live_options, check_port_free
 from auv_sil.analysis.results import ResultRow
 
-from auv_sil.sim.scenario import Disturbance, Scenario, ScenarioError, core_params
+from auv_sil.sim.scenario import Disturbance, Scenario, core_params
 
 __all__ = ['GraphOptions', 'GraphRun', 'RunFailed', 'node_parameters', 'run_graph', 'find_executable',
            'claim_domain', 'check_output_dir']
@@ -144,7 +144,7 @@ def _sensing_parameters(sensing: SensingParams, waves: WaveParams) -> dict[str, 
     ``encoder.*``) and the sea its DVL and depth sensor see (``seed``, ``sea.*``)."""
     out: dict[str, object] = {'sensors': sensing.mode.value, 'seed': int(waves.seed)}
     parts = {'imu': sensing.imu, 'dvl': sensing.dvl, 'depth': sensing.depth, 'encoder': sensing.encoder}
-    for name, (cls, fld) in sensing_fields().items():
+    for name, (_cls, fld) in sensing_fields().items():
         value = getattr(parts[name.split('.')[0]], fld)
         out[name] = value if isinstance(value, (bool, int, str)) else float(value)
     for fld in ('H13', 'n_components', 'encounter_deg', 'heading_deg'):

@@ -153,5 +153,5 @@ def ratio_ci(num: VarianceCI, den: VarianceCI, *, level: float = CI_LEVEL) -> tu
 
 def efficiency_ci(on: VarianceCI, off: VarianceCI, *, level: float = CI_LEVEL) -> tuple[float, float, float]:
     """Stabilisation efficiency 100 (1 - var_on/var_off) (%) and its interval."""
-    r, lo, hi = ratio_ci(on, off, level=level)
+    _, lo, hi = ratio_ci(on, off, level=level)
     return efficiency_pct(off.value, on.value), 100.0 * (1.0 - hi), 100.0 * (1.0 - lo)

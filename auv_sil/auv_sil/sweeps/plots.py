@@ -156,7 +156,7 @@ def _polar(records, column, label, curve, panel_fields, base: str, *, title: str
         fig = new_figure((360 * cols + 140, 330 * rows + 60))
         fig.suptitle(title, fontsize=9)
         for i, (key, members) in enumerate(chunk):
-            ax = fig.add_subplot(rows, cols, i + 1, projection='polar')
+            ax: Any = fig.add_subplot(rows, cols, i + 1, projection='polar')  # a PolarAxes
             ax.set_theta_zero_location('N')
             ax.set_theta_direction(-1)
             if half:

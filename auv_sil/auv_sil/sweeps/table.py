@@ -167,7 +167,7 @@ def format_table(keys: Sequence[str], records: Sequence[Mapping[str, Any]], *, m
                 row.append(_num(v))
         cells.append(row)
     numeric = [False] * len(keys) + [True] * len(COLUMNS)
-    for i, k in enumerate(keys):  # a key column of numbers (encounter_deg) is right-aligned too
+    for i in range(len(keys)):  # a key column of numbers (encounter_deg) is right-aligned too
         numeric[i] = bool(cells) and all(math.isfinite(_float(c[i])) for c in cells)
     if markdown:
         lines = ['| ' + ' | '.join(head) + ' |',
