@@ -1,4 +1,5 @@
 """Build script of the auv_bag ament_python package."""
+
 from setuptools import find_packages, setup
 
 package_name = 'auv_bag'
@@ -22,7 +23,6 @@ setup(
     ),
     license='Apache-2.0',
     entry_points={
-        'console_scripts': [
-        ],
+        'console_scripts': [],
     },
 )

@@ -1,4 +1,5 @@
 """Build script of the auv_recorder ament_python package."""
+
 from setuptools import find_packages, setup
 
 package_name = 'auv_recorder'

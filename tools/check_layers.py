@@ -33,6 +33,7 @@ Usage: ``python tools/check_layers.py [REPO_ROOT]``: one line per forbidden impo
 exit 1, or one line and exit 0. ``tests/unit/test_layers.py`` runs it, and runs it on a
 broken copy to show that it fails.
 """
+
 from __future__ import annotations
 
 import ast
@@ -40,8 +41,7 @@ import pathlib
 import sys
 from dataclasses import dataclass
 
-FIRST_PARTY = ('auv_core', 'auv_bag', 'auv_io', 'auv_waves', 'auv_plant', 'auv_controller',
-               'auv_recorder', 'auv_sil')
+FIRST_PARTY = ('auv_core', 'auv_bag', 'auv_io', 'auv_waves', 'auv_plant', 'auv_controller', 'auv_recorder', 'auv_sil')
 
 #: package -> the first-party packages it may import.
 ALLOWED: dict[str, set[str]] = {
@@ -75,8 +75,17 @@ ROS_MODULES = {
     'auv_recorder': None,
     'auv_sil': {'graph'},  # the graph subpackage starts and composes nodes
 }
-ROS_IMPORTS = {'rclpy', 'rcl_interfaces', 'rosgraph_msgs', 'sensor_msgs', 'nav_msgs', 'geometry_msgs',
-               'std_msgs', 'builtin_interfaces', 'auv_stab_msgs'}
+ROS_IMPORTS = {
+    'rclpy',
+    'rcl_interfaces',
+    'rosgraph_msgs',
+    'sensor_msgs',
+    'nav_msgs',
+    'geometry_msgs',
+    'std_msgs',
+    'builtin_interfaces',
+    'auv_stab_msgs',
+}
 
 #: third-party module -> the (package, subpackage-or-None) places that may import it.
 THIRD_PARTY_PLACES: dict[str, set[tuple[str, str | None]]] = {
@@ -152,19 +161,24 @@ def check(root: pathlib.Path) -> list[str]:
                 top = imp.module.split('.')[0]
                 at = f'{where}:{imp.line}'
                 if top in FIRST_PARTY and top != pkg and top not in ALLOWED[pkg]:
-                    problems.append(f'{at}: {pkg} imports {imp.module}; allowed: '
-                                    f'{", ".join(sorted(ALLOWED[pkg])) or "no other bench package"}')
+                    problems.append(
+                        f'{at}: {pkg} imports {imp.module}; allowed: '
+                        f'{", ".join(sorted(ALLOWED[pkg])) or "no other bench package"}'
+                    )
                 if pkg == 'auv_sil' and top == 'auv_sil' and sub is not None:
                     parts = imp.module.split('.')
                     target = parts[1] if len(parts) > 1 else ''
                     if target in SIL_ALLOWED and target != sub and target not in SIL_ALLOWED.get(sub, set()):
-                        problems.append(f'{at}: auv_sil.{sub} imports {imp.module}; allowed: auv_sil.'
-                                        + ', auv_sil.'.join(sorted(SIL_ALLOWED.get(sub, set())) or ['errors']))
+                        problems.append(
+                            f'{at}: auv_sil.{sub} imports {imp.module}; allowed: auv_sil.'
+                            + ', auv_sil.'.join(sorted(SIL_ALLOWED.get(sub, set())) or ['errors'])
+                        )
                 if pkg == 'auv_sil' and top == 'auv_sil' and sub != 'cli' and imp.module.startswith('auv_sil.cli'):
                     problems.append(f'{at}: {imp.module} is the command line: only auv_sil.cli imports it')
                 if top in ROS_IMPORTS and not _is_ros_module(pkg, rel):
-                    problems.append(f'{at}: {imp.module} in a pure core ({where}); only the nodes and the '
-                                    f'I/O layer import ROS')
+                    problems.append(
+                        f'{at}: {imp.module} in a pure core ({where}); only the nodes and the I/O layer import ROS'
+                    )
                 places = THIRD_PARTY_PLACES.get(top)
                 if places is not None and (pkg, sub) not in places and (pkg, None) not in places:
                     allowed = ', '.join(p if s is None else f'{p}.{s}' for p, s in sorted(places, key=str))

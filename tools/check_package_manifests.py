@@ -30,6 +30,7 @@ library gets its key chosen deliberately. Keys that the ROS rosdep database lack
 Usage: ``python tools/check_package_manifests.py [REPO_ROOT]``: one line per problem, exit 1 if
 there is any, else one line and exit 0.
 """
+
 from __future__ import annotations
 
 import ast
@@ -65,8 +66,15 @@ IMPORT_KEYS: dict[str, str] = {
 #: The workspace's packages: the directories of the repository root that hold a package.xml.
 RUN_TAGS = ('depend', 'exec_depend')
 BUILD_TAGS = ('depend', 'build_depend', 'buildtool_depend')
-ALL_TAGS = ('depend', 'build_depend', 'buildtool_depend', 'build_export_depend', 'exec_depend',
-            'test_depend', 'doc_depend')
+ALL_TAGS = (
+    'depend',
+    'build_depend',
+    'buildtool_depend',
+    'build_export_depend',
+    'exec_depend',
+    'test_depend',
+    'doc_depend',
+)
 
 _TYPE_STRING = re.compile(r'^([a-z][a-z0-9_]*)/(?:(?:msg|srv|action)/)?[A-Z][A-Za-z0-9]*$')
 _CMAKE_CALL = re.compile(r'\b(find_package|ament_export_dependencies)\s*\(([^)]*)\)', re.S)
@@ -134,8 +142,12 @@ def _python_uses(text: str, ros_packages: frozenset[str]) -> dict[str, int]:
         elif isinstance(node, ast.Call):
             func = node.func
             name = func.attr if isinstance(func, ast.Attribute) else getattr(func, 'id', '')
-            if (name == 'import_module' and node.args and isinstance(node.args[0], ast.Constant)
-                    and isinstance(node.args[0].value, str)):
+            if (
+                name == 'import_module'
+                and node.args
+                and isinstance(node.args[0], ast.Constant)
+                and isinstance(node.args[0].value, str)
+            ):
                 add(node.args[0].value, node)
         elif isinstance(node, ast.Constant) and isinstance(node.value, str) and id(node) not in docstrings:
             match = _TYPE_STRING.match(node.value)
@@ -212,8 +224,10 @@ def check_package(name: str, pkg_dir: pathlib.Path, ros_packages: set[str]) -> l
             return module
         if module in IMPORT_KEYS:
             return IMPORT_KEYS[module]
-        problems.append(f'{xml}: {name} imports {module!r} ({where}), a library with no rosdep key in '
-                        f'IMPORT_KEYS of tools/check_package_manifests.py: add its key there and declare it')
+        problems.append(
+            f'{xml}: {name} imports {module!r} ({where}), a library with no rosdep key in '
+            f'IMPORT_KEYS of tools/check_package_manifests.py: add its key there and declare it'
+        )
         return None
 
     def keyed(used: dict[str, str]) -> dict[str, str]:
@@ -229,16 +243,20 @@ def check_package(name: str, pkg_dir: pathlib.Path, ros_packages: set[str]) -> l
     declared_build = decl['depend'] | decl['build_depend'] | decl['buildtool_depend']
     for k, where in sorted(run.items()):
         if k not in declared_run:
-            problems.append(f'{xml}: {name} uses {k} ({where}) but does not declare it '
-                            f'(<exec_depend>{k}</exec_depend>)')
+            problems.append(
+                f'{xml}: {name} uses {k} ({where}) but does not declare it (<exec_depend>{k}</exec_depend>)'
+            )
     for k, where in sorted(build.items()):
         if k not in declared_build:
-            problems.append(f'{xml}: {name} needs {k} to build ({where}) but does not declare it '
-                            f'(<depend>, <build_depend> or <buildtool_depend>)')
+            problems.append(
+                f'{xml}: {name} needs {k} to build ({where}) but does not declare it '
+                f'(<depend>, <build_depend> or <buildtool_depend>)'
+            )
     for k, where in sorted(test.items()):
         if k not in declared_run and k not in decl['test_depend']:
-            problems.append(f'{xml}: {name} tests use {k} ({where}) but it is not declared '
-                            f'(<test_depend>{k}</test_depend>)')
+            problems.append(
+                f'{xml}: {name} tests use {k} ({where}) but it is not declared (<test_depend>{k}</test_depend>)'
+            )
     for tag in ('exec_depend', 'build_export_depend'):
         for k in sorted(decl[tag] - set(run)):
             problems.append(f'{xml}: {name} declares <{tag}>{k}</{tag}> but nothing in it uses {k}')
@@ -248,8 +266,9 @@ def check_package(name: str, pkg_dir: pathlib.Path, ros_packages: set[str]) -> l
     for k in sorted(decl['depend'] - set(run) - set(build)):
         problems.append(f'{xml}: {name} declares <depend>{k}</depend> but nothing in it uses {k}')
     for k in sorted(decl['test_depend'] - set(test)):
-        problems.append(f'{xml}: {name} declares <test_depend>{k}</test_depend> but no test of it '
-                        f'({pkg_dir.name}/test/) uses {k}')
+        problems.append(
+            f'{xml}: {name} declares <test_depend>{k}</test_depend> but no test of it ({pkg_dir.name}/test/) uses {k}'
+        )
     return problems
 
 

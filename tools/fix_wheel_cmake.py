@@ -18,6 +18,7 @@ Usage: ``<venv>/bin/python tools/fix_wheel_cmake.py [--prefix DIR]``; prints one
 the count of files fixed. ``--prefix`` works on another tree (the tests use it); without it
 the tree is the running venv, and outside a venv it refuses to run.
 """
+
 from __future__ import annotations
 
 import argparse
@@ -52,8 +53,7 @@ def fix_tree(prefix: pathlib.Path, py_include: str, np_include: str) -> tuple[in
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument('--prefix', type=pathlib.Path, default=None,
-                        help='tree to fix (default: the running venv)')
+    parser.add_argument('--prefix', type=pathlib.Path, default=None, help='tree to fix (default: the running venv)')
     args = parser.parse_args(argv)
     if args.prefix is None:
         if sys.prefix == sys.base_prefix:
@@ -73,8 +73,10 @@ def main(argv: list[str] | None = None) -> int:
     fixed, left = fix_tree(prefix, py_include, np_include)
     if left:
         more = f' (and {len(left) - 1} more)' if len(left) > 1 else ''
-        print(f'fix_wheel_cmake: error: {left[0]} still names the wheel builder path {BUILDER_ROOT}{more}',
-              file=sys.stderr)
+        print(
+            f'fix_wheel_cmake: error: {left[0]} still names the wheel builder path {BUILDER_ROOT}{more}',
+            file=sys.stderr,
+        )
         return 1
     print(f'fix_wheel_cmake: {fixed} CMake export file(s) rewritten under {prefix.name}/share')
     return 0

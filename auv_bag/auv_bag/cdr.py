@@ -20,6 +20,7 @@ produces (:func:`is_little_endian` tells), of the type versions in :data:`TYPE_H
 Pure Python: no rclpy import (the encoders return ``bytes``, which ``Publisher.publish``
 sends as a serialized message).
 """
+
 from __future__ import annotations
 
 import struct
@@ -35,12 +36,34 @@ if TYPE_CHECKING:
 _T = TypeVar('_T')
 _Floats = tuple[float, ...]  # a fixed-size float64 group as struct unpacks it
 
-__all__ = ['CdrError', 'stamp_ns', 'Encoder', 'odometry_encoder', 'imu_encoder', 'joint_state_encoder',
-           'wrench_encoder', 'clock_encoder', 'fin_rate_encoder', 'controller_state_encoder',
-           'elevation_encoder', 'twist_covariance_encoder', 'pose_covariance_encoder', 'decode_odometry',
-           'decode_imu', 'decode_joint_state', 'decode_wrench', 'decode_fin_rate', 'decode_clock',
-           'decode_joint_state_effort', 'decode_elevation', 'decode_controller_state', 'decode_twist_covariance',
-           'decode_pose_covariance', 'is_little_endian', 'TYPE_HASHES']
+__all__ = [
+    'CdrError',
+    'stamp_ns',
+    'Encoder',
+    'odometry_encoder',
+    'imu_encoder',
+    'joint_state_encoder',
+    'wrench_encoder',
+    'clock_encoder',
+    'fin_rate_encoder',
+    'controller_state_encoder',
+    'elevation_encoder',
+    'twist_covariance_encoder',
+    'pose_covariance_encoder',
+    'decode_odometry',
+    'decode_imu',
+    'decode_joint_state',
+    'decode_wrench',
+    'decode_fin_rate',
+    'decode_clock',
+    'decode_joint_state_effort',
+    'decode_elevation',
+    'decode_controller_state',
+    'decode_twist_covariance',
+    'decode_pose_covariance',
+    'is_little_endian',
+    'TYPE_HASHES',
+]
 
 _HEADER = b'\x00\x01\x00\x00'  # CDR_LE encapsulation, options 0
 _u32 = struct.Struct('<I').unpack_from
@@ -63,16 +86,12 @@ TYPE_HASHES = {
     'sensor_msgs/msg/Imu': 'RIHS01_7d9a00ff131080897a5ec7e26e315954b8eae3353c3f995c55faf71574000b5b',
     'nav_msgs/msg/Odometry': 'RIHS01_3cc97dc7fb7502f8714462c526d369e35b603cfc34d946e3f2eda2766dfec6e0',
     'sensor_msgs/msg/JointState': 'RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e',
-    'auv_stab_msgs/msg/FinRateCommand':
-        'RIHS01_f1d6fe716fbff82bcc9e3c625295e33a5d3054511d46fbee1d795f17099cc813',
+    'auv_stab_msgs/msg/FinRateCommand': 'RIHS01_f1d6fe716fbff82bcc9e3c625295e33a5d3054511d46fbee1d795f17099cc813',
     'geometry_msgs/msg/WrenchStamped': 'RIHS01_8dc3deaf06b2ab281f9f9a742a8961c328ca7cec16e3fd6586d3a5c83fa78f77',
     'auv_stab_msgs/msg/WaveElevation': 'RIHS01_a14a19ead10ff98660138b29e092bfaa9c5b0185ed04c09f984fa6558905030c',
-    'auv_stab_msgs/msg/ControllerState':
-        'RIHS01_02b06ab496d32f10b087e198bd29dcb2bfdb61f3ba865e27ef069f42338fb544',
-    'geometry_msgs/msg/TwistWithCovarianceStamped':
-        'RIHS01_77b67434531e6529b7a0091357b186b6ebdb17fd9ffd3e0c7ce9d3fb11a44563',
-    'geometry_msgs/msg/PoseWithCovarianceStamped':
-        'RIHS01_26432f9803e43727d3c8f668d1fdb3c630f548af631e2f4e31382371bfea3b6e',
+    'auv_stab_msgs/msg/ControllerState': 'RIHS01_02b06ab496d32f10b087e198bd29dcb2bfdb61f3ba865e27ef069f42338fb544',
+    'geometry_msgs/msg/TwistWithCovarianceStamped': 'RIHS01_77b67434531e6529b7a0091357b186b6ebdb17fd9ffd3e0c7ce9d3fb11a44563',  # noqa: E501 (a hash is one token)
+    'geometry_msgs/msg/PoseWithCovarianceStamped': 'RIHS01_26432f9803e43727d3c8f668d1fdb3c630f548af631e2f4e31382371bfea3b6e',  # noqa: E501
 }
 
 
@@ -163,8 +182,9 @@ class Encoder:
     copy of the template and returns ``bytes`` ready for ``Publisher.publish``.
     """
 
-    def __init__(self, layout: _Layout, stamp_off: int, groups: Sequence[tuple[int, int]],
-                 *, extra: dict[str, int] | None = None) -> None:
+    def __init__(
+        self, layout: _Layout, stamp_off: int, groups: Sequence[tuple[int, int]], *, extra: dict[str, int] | None = None
+    ) -> None:
         self._buf = layout.buf
         self._stamp_off = stamp_off
         self._groups = [(off, struct.Struct(f'<{n}d')) for off, n in groups]
@@ -324,6 +344,7 @@ def _checked(name: str, fn: Callable[[bytes], _T]) -> Callable[[bytes], _T]:
             return fn(data)
         except (struct.error, IndexError, TypeError) as err:
             raise CdrError(f'{name}: {len(data)} bytes are not a serialized {name} ({err})') from None
+
     wrapper.__name__ = fn.__name__
     wrapper.__doc__ = fn.__doc__
     return wrapper
@@ -364,15 +385,19 @@ def odometry_columns(raws: list[bytes]) -> tuple[NDArray[np.int64], NDArray[np.f
     rows = np.frombuffer(b''.join(raws), dtype=np.uint8).reshape(len(raws), size)
     sec = np.ascontiguousarray(rows[:, 4:8]).view('<i4')[:, 0].astype(np.int64)
     nsec = np.ascontiguousarray(rows[:, 8:12]).view('<u4')[:, 0].astype(np.int64)
-    quat = np.ascontiguousarray(rows[:, off + 24:off + 56]).view('<f8').astype(np.float64)
+    quat = np.ascontiguousarray(rows[:, off + 24 : off + 56]).view('<f8').astype(np.float64)
     return sec * _NSEC + nsec, quat
 
 
 def _imu(data: bytes) -> tuple[int, _Floats, _Floats, _Floats]:
     """(t_ns, orientation (4,) xyzw, angular velocity (3,), linear acceleration (3,)) of an Imu."""
     off = _align(_skip_header(data), 8)
-    return (_stamp_le(data), _d4.unpack_from(data, off), _d3.unpack_from(data, off + 104),
-            _d3.unpack_from(data, off + 200))
+    return (
+        _stamp_le(data),
+        _d4.unpack_from(data, off),
+        _d3.unpack_from(data, off + 104),
+        _d3.unpack_from(data, off + 200),
+    )
 
 
 def _joint_state(data: bytes) -> tuple[int, tuple[str, ...], _Floats, _Floats]:
@@ -396,7 +421,7 @@ def _joint_fields(data: bytes) -> tuple[tuple[str, ...], _Floats, _Floats, int]:
     for _ in range(count):
         off = _align(off, 4)
         n: int = _u32(data, off)[0]
-        names.append(bytes(data[off + 4:off + 3 + n]).decode())
+        names.append(bytes(data[off + 4 : off + 3 + n]).decode())
         off += 4 + n
     pos, off = _f64_seq(data, off)
     vel, off = _f64_seq(data, off)

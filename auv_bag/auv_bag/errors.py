@@ -11,6 +11,7 @@
 
 Every message is one line (white space, newlines included, is folded to single spaces).
 """
+
 from __future__ import annotations
 
 __all__ = [

@@ -30,70 +30,70 @@ from typing import Any
 import yaml
 
 __all__ = [
-    "BAGFILE_INFORMATION_VERSION",
-    "DURATION_INFINITE",
-    "Durability",
-    "History",
-    "Liveliness",
-    "QosProfile",
-    "Reliability",
-    "SERIALIZATION_FORMAT",
-    "STORAGE_IDENTIFIER",
-    "TopicSummary",
-    "bagfile_information",
-    "default_ros_distro",
-    "offered_qos_yaml",
-    "parse_offered_qos_yaml",
-    "render_metadata_yaml",
-    "write_metadata_yaml",
+    'BAGFILE_INFORMATION_VERSION',
+    'DURATION_INFINITE',
+    'Durability',
+    'History',
+    'Liveliness',
+    'QosProfile',
+    'Reliability',
+    'SERIALIZATION_FORMAT',
+    'STORAGE_IDENTIFIER',
+    'TopicSummary',
+    'bagfile_information',
+    'default_ros_distro',
+    'offered_qos_yaml',
+    'parse_offered_qos_yaml',
+    'render_metadata_yaml',
+    'write_metadata_yaml',
 ]
 
 
 #: ``rosbag2_storage::BagMetadata::version`` written by rosbag2 on Jazzy.
 BAGFILE_INFORMATION_VERSION = 9
 #: Storage plugin id recorded in metadata.yaml.
-STORAGE_IDENTIFIER = "mcap"
+STORAGE_IDENTIFIER = 'mcap'
 #: Serialization format of every topic (CDR, as rmw produces it).
-SERIALIZATION_FORMAT = "cdr"
+SERIALIZATION_FORMAT = 'cdr'
 
 
 class History(Enum):
     """``rmw_qos_history_policy_t`` as rosbag2 (metadata v9) spells it."""
 
-    SYSTEM_DEFAULT = "system_default"
-    KEEP_LAST = "keep_last"
-    KEEP_ALL = "keep_all"
-    UNKNOWN = "unknown"
+    SYSTEM_DEFAULT = 'system_default'
+    KEEP_LAST = 'keep_last'
+    KEEP_ALL = 'keep_all'
+    UNKNOWN = 'unknown'
 
 
 class Reliability(Enum):
     """``rmw_qos_reliability_policy_t`` as rosbag2 (metadata v9) spells it."""
 
-    SYSTEM_DEFAULT = "system_default"
-    RELIABLE = "reliable"
-    BEST_EFFORT = "best_effort"
-    UNKNOWN = "unknown"
-    BEST_AVAILABLE = "best_available"
+    SYSTEM_DEFAULT = 'system_default'
+    RELIABLE = 'reliable'
+    BEST_EFFORT = 'best_effort'
+    UNKNOWN = 'unknown'
+    BEST_AVAILABLE = 'best_available'
 
 
 class Durability(Enum):
     """``rmw_qos_durability_policy_t`` as rosbag2 (metadata v9) spells it."""
 
-    SYSTEM_DEFAULT = "system_default"
-    TRANSIENT_LOCAL = "transient_local"
-    VOLATILE = "volatile"
-    UNKNOWN = "unknown"
-    BEST_AVAILABLE = "best_available"
+    SYSTEM_DEFAULT = 'system_default'
+    TRANSIENT_LOCAL = 'transient_local'
+    VOLATILE = 'volatile'
+    UNKNOWN = 'unknown'
+    BEST_AVAILABLE = 'best_available'
 
 
 class Liveliness(Enum):
     """``rmw_qos_liveliness_policy_t`` as rosbag2 (metadata v9) spells it."""
 
-    SYSTEM_DEFAULT = "system_default"
-    AUTOMATIC = "automatic"
-    MANUAL_BY_TOPIC = "manual_by_topic"
-    UNKNOWN = "unknown"
-    BEST_AVAILABLE = "best_available"
+    SYSTEM_DEFAULT = 'system_default'
+    AUTOMATIC = 'automatic'
+    MANUAL_BY_TOPIC = 'manual_by_topic'
+    UNKNOWN = 'unknown'
+    BEST_AVAILABLE = 'best_available'
 
 
 #: ``RMW_DURATION_INFINITE`` as (sec, nsec): what rmw reports for an unset duration.
@@ -102,16 +102,25 @@ DURATION_INFINITE = (9223372036, 854775807)
 # rclpy's integer policy values (rmw enums) -> our enums.
 _RMW_HISTORY = {0: History.SYSTEM_DEFAULT, 1: History.KEEP_LAST, 2: History.KEEP_ALL, 3: History.UNKNOWN}
 _RMW_RELIABILITY = {
-    0: Reliability.SYSTEM_DEFAULT, 1: Reliability.RELIABLE, 2: Reliability.BEST_EFFORT,
-    3: Reliability.UNKNOWN, 4: Reliability.BEST_AVAILABLE,
+    0: Reliability.SYSTEM_DEFAULT,
+    1: Reliability.RELIABLE,
+    2: Reliability.BEST_EFFORT,
+    3: Reliability.UNKNOWN,
+    4: Reliability.BEST_AVAILABLE,
 }
 _RMW_DURABILITY = {
-    0: Durability.SYSTEM_DEFAULT, 1: Durability.TRANSIENT_LOCAL, 2: Durability.VOLATILE,
-    3: Durability.UNKNOWN, 4: Durability.BEST_AVAILABLE,
+    0: Durability.SYSTEM_DEFAULT,
+    1: Durability.TRANSIENT_LOCAL,
+    2: Durability.VOLATILE,
+    3: Durability.UNKNOWN,
+    4: Durability.BEST_AVAILABLE,
 }
 _RMW_LIVELINESS = {
-    0: Liveliness.SYSTEM_DEFAULT, 1: Liveliness.AUTOMATIC, 3: Liveliness.MANUAL_BY_TOPIC,
-    4: Liveliness.UNKNOWN, 5: Liveliness.BEST_AVAILABLE,
+    0: Liveliness.SYSTEM_DEFAULT,
+    1: Liveliness.AUTOMATIC,
+    3: Liveliness.MANUAL_BY_TOPIC,
+    4: Liveliness.UNKNOWN,
+    5: Liveliness.BEST_AVAILABLE,
 }
 
 
@@ -150,10 +159,10 @@ class QosProfile:
         """
 
         def policy(value: Any, table: Mapping[int, Any], default: Any) -> Any:
-            return table.get(int(getattr(value, "value", value)), default)
+            return table.get(int(getattr(value, 'value', value)), default)
 
         def duration(value: Any) -> tuple[int, int]:
-            nanoseconds = int(getattr(value, "nanoseconds", value) or 0)
+            nanoseconds = int(getattr(value, 'nanoseconds', value) or 0)
             return DURATION_INFINITE if nanoseconds == 0 else _duration_from_ns(nanoseconds)
 
         return cls(
@@ -171,27 +180,24 @@ class QosProfile:
     def as_dict(self) -> dict[str, Any]:
         """The profile as the ordered mapping ``convert<Rosbag2QoS>::encode`` produces."""
         return {
-            "history": self.history.value,
-            "depth": int(self.depth),
-            "reliability": self.reliability.value,
-            "durability": self.durability.value,
-            "deadline": {"sec": self.deadline[0], "nsec": self.deadline[1]},
-            "lifespan": {"sec": self.lifespan[0], "nsec": self.lifespan[1]},
-            "liveliness": self.liveliness.value,
-            "liveliness_lease_duration": {
-                "sec": self.liveliness_lease_duration[0],
-                "nsec": self.liveliness_lease_duration[1],
+            'history': self.history.value,
+            'depth': int(self.depth),
+            'reliability': self.reliability.value,
+            'durability': self.durability.value,
+            'deadline': {'sec': self.deadline[0], 'nsec': self.deadline[1]},
+            'lifespan': {'sec': self.lifespan[0], 'nsec': self.lifespan[1]},
+            'liveliness': self.liveliness.value,
+            'liveliness_lease_duration': {
+                'sec': self.liveliness_lease_duration[0],
+                'nsec': self.liveliness_lease_duration[1],
             },
-            "avoid_ros_namespace_conventions": bool(self.avoid_ros_namespace_conventions),
+            'avoid_ros_namespace_conventions': bool(self.avoid_ros_namespace_conventions),
         }
-
 
 
 def _dump(document: Any) -> str:
     """``yaml.safe_dump`` in block style, keys in insertion order, no line folding."""
-    return yaml.safe_dump(
-        document, default_flow_style=False, sort_keys=False, allow_unicode=True, width=2**31 - 1
-    )
+    return yaml.safe_dump(document, default_flow_style=False, sort_keys=False, allow_unicode=True, width=2**31 - 1)
 
 
 def offered_qos_yaml(profiles: Sequence[QosProfile | Mapping[str, Any]]) -> str:
@@ -201,9 +207,9 @@ def offered_qos_yaml(profiles: Sequence[QosProfile | Mapping[str, Any]]) -> str:
     ``convert<std::vector<rclcpp::QoS>>::encode`` gives it; ``[]`` for no profile.
     """
     if not profiles:
-        return "[]"
+        return '[]'
     dicts = [p.as_dict() if isinstance(p, QosProfile) else dict(p) for p in profiles]
-    return _dump(dicts).rstrip("\n")
+    return _dump(dicts).rstrip('\n')
 
 
 def parse_offered_qos_yaml(text: str) -> list[dict[str, Any]]:
@@ -212,17 +218,18 @@ def parse_offered_qos_yaml(text: str) -> list[dict[str, Any]]:
     Raises:
         ValueError: the text is not YAML, or not a list of mappings.
     """
-    if text.strip() == "":
+    if text.strip() == '':
         return []
     try:
         document = yaml.safe_load(text)
     except yaml.YAMLError as err:
-        raise ValueError(f"offered_qos_profiles is not YAML: {err}") from err
+        raise ValueError(f'offered_qos_profiles is not YAML: {err}') from err
     if document is None:
         return []
     if not isinstance(document, list) or not all(isinstance(p, dict) for p in document):
-        raise ValueError("offered_qos_profiles must be a YAML list of mappings")
+        raise ValueError('offered_qos_profiles must be a YAML list of mappings')
     return [dict(p) for p in document]
+
 
 # --------------------------------------------------------------------------------------
 # metadata.yaml
@@ -267,39 +274,38 @@ def bagfile_information(
     """
     message_count = sum(t.message_count for t in topics)
     return {
-        "version": BAGFILE_INFORMATION_VERSION,
-        "storage_identifier": STORAGE_IDENTIFIER,
-        "duration": {"nanoseconds": int(duration_ns)},
-        "starting_time": {"nanoseconds_since_epoch": int(starting_time_ns)},
-        "message_count": message_count,
-        "topics_with_message_count": [
+        'version': BAGFILE_INFORMATION_VERSION,
+        'storage_identifier': STORAGE_IDENTIFIER,
+        'duration': {'nanoseconds': int(duration_ns)},
+        'starting_time': {'nanoseconds_since_epoch': int(starting_time_ns)},
+        'message_count': message_count,
+        'topics_with_message_count': [
             {
-                "topic_metadata": {
-                    "name": t.name,
-                    "type": t.type_name,
-                    "serialization_format": t.serialization_format,
-                    "offered_qos_profiles": list(t.offered_qos_profiles),
-                    "type_description_hash": t.type_description_hash,
+                'topic_metadata': {
+                    'name': t.name,
+                    'type': t.type_name,
+                    'serialization_format': t.serialization_format,
+                    'offered_qos_profiles': list(t.offered_qos_profiles),
+                    'type_description_hash': t.type_description_hash,
                 },
-                "message_count": t.message_count,
+                'message_count': t.message_count,
             }
             for t in topics
         ],
-        "compression_format": "",
-        "compression_mode": "",
-        "relative_file_paths": [relative_path],
-        "files": [
+        'compression_format': '',
+        'compression_mode': '',
+        'relative_file_paths': [relative_path],
+        'files': [
             {
-                "path": relative_path,
-                "starting_time": {"nanoseconds_since_epoch": int(starting_time_ns)},
-                "duration": {"nanoseconds": int(duration_ns)},
-                "message_count": message_count,
+                'path': relative_path,
+                'starting_time': {'nanoseconds_since_epoch': int(starting_time_ns)},
+                'duration': {'nanoseconds': int(duration_ns)},
+                'message_count': message_count,
             }
         ],
-        "custom_data": dict(custom_data) if custom_data else None,
-        "ros_distro": ros_distro,
+        'custom_data': dict(custom_data) if custom_data else None,
+        'ros_distro': ros_distro,
     }
-
 
 
 def render_metadata_yaml(information: Mapping[str, Any], *, wrapped: bool = True) -> str:
@@ -310,14 +316,14 @@ def render_metadata_yaml(information: Mapping[str, Any], *, wrapped: bool = True
         wrapped: True for ``metadata.yaml`` (under the ``rosbag2_bagfile_information``
             key), False for the MCAP ``rosbag2`` metadata record's ``serialized_metadata``.
     """
-    return _dump({"rosbag2_bagfile_information": dict(information)} if wrapped else dict(information))
+    return _dump({'rosbag2_bagfile_information': dict(information)} if wrapped else dict(information))
 
 
 def write_metadata_yaml(bag_dir: Path, text: str, *, fsync: bool = False) -> Path:
     """Atomically (re)write ``<bag_dir>/metadata.yaml`` with ``text`` (temp + os.replace)."""
-    target = bag_dir / "metadata.yaml"
-    temporary = bag_dir / ".metadata.yaml.tmp"
-    with open(temporary, "w", encoding="utf-8") as handle:
+    target = bag_dir / 'metadata.yaml'
+    temporary = bag_dir / '.metadata.yaml.tmp'
+    with open(temporary, 'w', encoding='utf-8') as handle:
         handle.write(text)
         handle.flush()
         if fsync:
@@ -328,4 +334,4 @@ def write_metadata_yaml(bag_dir: Path, text: str, *, fsync: bool = False) -> Pat
 
 def default_ros_distro() -> str:
     """``$ROS_DISTRO``, or ``jazzy`` where it is not set (the PyPI wheels set nothing)."""
-    return os.environ.get("ROS_DISTRO") or "jazzy"
+    return os.environ.get('ROS_DISTRO') or 'jazzy'

@@ -46,43 +46,55 @@ from pathlib import Path
 from .errors import DefinitionNotFoundError, TypeNameError
 
 __all__ = [
-    "MessageDefinition",
-    "SEPARATOR",
-    "clear_caches",
-    "find_interface_file",
-    "full_definition",
-    "message_definition",
-    "parse_type_name",
-    "type_description_hash",
+    'MessageDefinition',
+    'SEPARATOR',
+    'clear_caches',
+    'find_interface_file',
+    'full_definition',
+    'message_definition',
+    'parse_type_name',
+    'type_description_hash',
 ]
 
 #: The line rosbag2 puts between two definitions (80 '=' characters).
-SEPARATOR = "=" * 80
+SEPARATOR = '=' * 80
 
 #: Schema encoding of a ``.msg`` based definition (MCAP well-known schema encoding).
-SCHEMA_ENCODING_ROS2MSG = "ros2msg"
+SCHEMA_ENCODING_ROS2MSG = 'ros2msg'
 
 # rosbag2's MSG_FIELD_TYPE_REGEX, verbatim.
-_MSG_FIELD_TYPE_RE = re.compile(r"(?:^|\n)\s*([a-zA-Z0-9_/]+)(?:\[[^\]]*\])?\s+")
+_MSG_FIELD_TYPE_RE = re.compile(r'(?:^|\n)\s*([a-zA-Z0-9_/]+)(?:\[[^\]]*\])?\s+')
 
 # rosbag2's PRIMITIVE_TYPES plus wstring (rosbag2 would look for "<pkg>/wstring").
 _PRIMITIVE_TYPES = frozenset(
     {
-        "bool", "byte", "char", "float32", "float64", "int8", "uint8",
-        "int16", "uint16", "int32", "uint32", "int64", "uint64", "string",
-        "wstring",
+        'bool',
+        'byte',
+        'char',
+        'float32',
+        'float64',
+        'int8',
+        'uint8',
+        'int16',
+        'uint16',
+        'int32',
+        'uint32',
+        'int64',
+        'uint64',
+        'string',
+        'wstring',
     }
 )
 
 # ROS 1 builtins, still accepted by rosidl's .msg parser on some paths.
 _BUILTIN_ALIASES = {
-    "time": "builtin_interfaces/Time",
-    "duration": "builtin_interfaces/Duration",
+    'time': 'builtin_interfaces/Time',
+    'duration': 'builtin_interfaces/Duration',
 }
 
-_ROS_NAME = r"[a-zA-Z][a-zA-Z0-9_]*"
-_TWO_PART_RE = re.compile(rf"^({_ROS_NAME})/({_ROS_NAME})$")
-_THREE_PART_RE = re.compile(rf"^({_ROS_NAME})/({_ROS_NAME})/({_ROS_NAME})$")
+_ROS_NAME = r'[a-zA-Z][a-zA-Z0-9_]*'
+_TWO_PART_RE = re.compile(rf'^({_ROS_NAME})/({_ROS_NAME})$')
+_THREE_PART_RE = re.compile(rf'^({_ROS_NAME})/({_ROS_NAME})/({_ROS_NAME})$')
 
 _MAX_DEPTH = 50  # rosbag2's ROSBAG2_CPP_LOCAL_MESSAGE_DEFINITION_SOURCE_MAX_RECURSION_DEPTH
 
@@ -117,13 +129,11 @@ def parse_type_name(type_name: str) -> tuple[str, str, str]:
     """
     match = _TWO_PART_RE.match(type_name)
     if match:
-        return match.group(1), "msg", match.group(2)
+        return match.group(1), 'msg', match.group(2)
     match = _THREE_PART_RE.match(type_name)
     if match:
         return match.group(1), match.group(2), match.group(3)
-    raise TypeNameError(
-        f"type name {type_name!r} is not of the form 'pkg/msg/Type' or 'pkg/Type'"
-    )
+    raise TypeNameError(f"type name {type_name!r} is not of the form 'pkg/msg/Type' or 'pkg/Type'")
 
 
 def _package_prefix_from_python(pkg: str) -> Path | None:
@@ -138,14 +148,14 @@ def _package_prefix_from_python(pkg: str) -> Path | None:
         path = Path(location).resolve()
         # <prefix>/lib/pythonX.Y/site-packages/<pkg>  (or local/lib/..., dist-packages)
         for parent in path.parents:
-            if parent.name in ("lib", "lib64"):
+            if parent.name in ('lib', 'lib64'):
                 return parent.parent
     return None
 
 
 def _candidate_prefixes(pkg: str) -> list[Path]:
     prefixes: list[Path] = []
-    for entry in os.environ.get("AMENT_PREFIX_PATH", "").split(os.pathsep):
+    for entry in os.environ.get('AMENT_PREFIX_PATH', '').split(os.pathsep):
         if entry:
             prefixes.append(Path(entry))
     prefixes.append(Path(sys.prefix))
@@ -161,7 +171,7 @@ def _candidate_prefixes(pkg: str) -> list[Path]:
     return unique
 
 
-def find_interface_file(type_name: str, *, extension: str = ".msg") -> Path:
+def find_interface_file(type_name: str, *, extension: str = '.msg') -> Path:
     """The path of the interface file of ``type_name`` (``pkg/msg/Type`` or ``pkg/Type``).
 
     Raises:
@@ -171,13 +181,13 @@ def find_interface_file(type_name: str, *, extension: str = ".msg") -> Path:
     pkg, namespace, name = parse_type_name(type_name)
     prefixes = _candidate_prefixes(pkg)
     for prefix in prefixes:
-        path = prefix / "share" / pkg / namespace / f"{name}{extension}"
+        path = prefix / 'share' / pkg / namespace / f'{name}{extension}'
         if path.is_file():
             return path
     searched = os.pathsep.join(str(p) for p in prefixes)
     raise DefinitionNotFoundError(
-        f"no share/{pkg}/{namespace}/{name}{extension} for type {type_name!r} "
-        f"under any prefix ({searched}); source the workspace or set AMENT_PREFIX_PATH"
+        f'no share/{pkg}/{namespace}/{name}{extension} for type {type_name!r} '
+        f'under any prefix ({searched}); source the workspace or set AMENT_PREFIX_PATH'
     )
 
 
@@ -202,10 +212,10 @@ def _parse_dependencies(text: str, package: str) -> tuple[str, ...]:
             continue
         if field_type in _BUILTIN_ALIASES:
             deps.add(_BUILTIN_ALIASES[field_type])
-        elif "/" in field_type:
+        elif '/' in field_type:
             deps.add(field_type)
         else:
-            deps.add(f"{package}/{field_type}")
+            deps.add(f'{package}/{field_type}')
     # std::set<std::string> orders by byte value; Python's str order agrees for ASCII.
     return tuple(sorted(deps))
 
@@ -218,7 +228,7 @@ def _load(type_name: str) -> tuple[str, tuple[str, ...]]:
     path = find_interface_file(type_name)
     pkg, _, _ = parse_type_name(type_name)
     # newline="" keeps the file's bytes as rosbag2's std::ifstream reads them.
-    with open(path, encoding="utf-8", newline="") as handle:
+    with open(path, encoding='utf-8', newline='') as handle:
         text = handle.read()
     entry = (text, _parse_dependencies(text, pkg))
     _TEXT_CACHE[type_name] = entry
@@ -253,31 +263,27 @@ def message_definition(type_name: str) -> MessageDefinition:
 
     def append_recursive(name: str, depth: int) -> None:
         if depth <= 0:
-            raise DefinitionNotFoundError(
-                f"reached the maximum depth resolving the definition of {type_name!r}"
-            )
+            raise DefinitionNotFoundError(f'reached the maximum depth resolving the definition of {type_name!r}')
         text, deps = _load(name)
         parts.append(text)
         for dep in deps:
             if dep not in seen:
                 seen.add(dep)
                 order.append(dep)
-                parts.append(f"\n{SEPARATOR}\nMSG: {dep}\n")
+                parts.append(f'\n{SEPARATOR}\nMSG: {dep}\n')
                 append_recursive(dep, depth - 1)
 
     try:
         append_recursive(type_name, _MAX_DEPTH)
     except DefinitionNotFoundError as err:
-        if str(err).startswith("reached"):
+        if str(err).startswith('reached'):
             raise
-        raise DefinitionNotFoundError(
-            f"cannot build the definition of {type_name!r}: {err}"
-        ) from err
+        raise DefinitionNotFoundError(f'cannot build the definition of {type_name!r}: {err}') from err
     definition = MessageDefinition(
         type_name=type_name,
         schema_name=type_name,
         encoding=SCHEMA_ENCODING_ROS2MSG,
-        text="".join(parts),
+        text=''.join(parts),
         dependencies=tuple(order),
         type_description_hash=type_description_hash(type_name),
     )
@@ -296,18 +302,18 @@ def type_description_hash(type_name: str) -> str:
     cached = _HASH_CACHE.get(type_name)
     if cached is not None:
         return cached
-    result = ""
+    result = ''
     try:
-        path = find_interface_file(type_name, extension=".json")
+        path = find_interface_file(type_name, extension='.json')
         pkg, namespace, name = parse_type_name(type_name)
-        full_name = f"{pkg}/{namespace}/{name}"
-        with open(path, encoding="utf-8") as handle:
+        full_name = f'{pkg}/{namespace}/{name}'
+        with open(path, encoding='utf-8') as handle:
             document = json.load(handle)
-        for entry in document.get("type_hashes", []):
-            if entry.get("type_name") == full_name:
-                result = str(entry.get("hash_string", ""))
+        for entry in document.get('type_hashes', []):
+            if entry.get('type_name') == full_name:
+                result = str(entry.get('hash_string', ''))
                 break
     except (DefinitionNotFoundError, TypeNameError, OSError, ValueError, AttributeError):
-        result = ""
+        result = ''
     _HASH_CACHE[type_name] = result
     return result

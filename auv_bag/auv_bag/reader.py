@@ -53,18 +53,18 @@ from .errors import (
 from .records import CHUNK_HEAD, MCAP_MAGIC, MESSAGE_HEAD, RECORD_HEAD, chunk_data
 
 __all__ = [
-    "BagMessage",
-    "BagReader",
-    "Block",
-    "FileScan",
-    "McapFileReport",
-    "TopicInfo",
-    "message_class",
-    "read_bag",
+    'BagMessage',
+    'BagReader',
+    'Block',
+    'FileScan',
+    'McapFileReport',
+    'TopicInfo',
+    'message_class',
+    'read_bag',
 ]
 
-_INF = float("inf")
-_CHANNEL_ID = struct.Struct("<H")  # a Message record's first field
+_INF = float('inf')
+_CHANNEL_ID = struct.Struct('<H')  # a Message record's first field
 # (log time, file order, channel id, sequence, publish time, data)
 _Row = tuple[int, int, int, int, int, bytes]
 _PARSED_OPCODES = frozenset(
@@ -138,7 +138,7 @@ class Block:
     start_time: int
     end_time: int
     is_chunk: bool
-    compression: str = ""
+    compression: str = ''
     compressed_size: int = 0
     uncompressed_size: int = 0
     message_index_offsets: dict[int, int] = field(default_factory=dict)
@@ -166,17 +166,17 @@ def scan_file(path: Path) -> FileScan:
     """Walk the top-level records of ``path`` up to the last complete one."""
     try:
         size = path.stat().st_size
-        handle = open(path, "rb")
+        handle = open(path, 'rb')
     except OSError as err:
-        raise NotABagError(f"{path}: cannot open: {err.strerror}") from err
+        raise NotABagError(f'{path}: cannot open: {err.strerror}') from err
     with handle:
         magic = handle.read(len(MCAP_MAGIC))
         if magic != MCAP_MAGIC:
             if len(magic) < len(MCAP_MAGIC) and MCAP_MAGIC.startswith(magic):
                 raise BagTruncatedError(
-                    f"{path}: MCAP file cut after {len(magic)} bytes, before its first record; nothing to read"
+                    f'{path}: MCAP file cut after {len(magic)} bytes, before its first record; nothing to read'
                 )
-            raise NotABagError(f"{path}: not an MCAP file (no MCAP magic at the start)")
+            raise NotABagError(f'{path}: not an MCAP file (no MCAP magic at the start)')
         position = len(MCAP_MAGIC)
         schemas: dict[int, Schema] = {}
         channels: dict[int, Channel] = {}
@@ -198,7 +198,7 @@ def scan_file(path: Path) -> FileScan:
             if opcode == 0 or end > size:
                 break  # cut inside this record (or zero-filled garbage): stop before it
             if records == 0 and opcode != Opcode.HEADER:
-                raise BagCorruptError(f"{path}: MCAP file does not start with a Header record")
+                raise BagCorruptError(f'{path}: MCAP file does not start with a Header record')
             records += 1
             if opcode != Opcode.MESSAGE:
                 message_run = None
@@ -207,18 +207,27 @@ def scan_file(path: Path) -> FileScan:
             try:
                 if opcode == Opcode.CHUNK:
                     start, stop, usize, _crc, clen = CHUNK_HEAD.unpack(handle.read(CHUNK_HEAD.size))
-                    compression = handle.read(clen).decode("utf-8")
-                    (csize,) = struct.unpack("<Q", handle.read(8))
+                    compression = handle.read(clen).decode('utf-8')
+                    (csize,) = struct.unpack('<Q', handle.read(8))
                     last_chunk = Block(
-                        offset=position, end=end, start_time=start, end_time=stop, is_chunk=True,
-                        compression=compression, compressed_size=csize, uncompressed_size=usize,
+                        offset=position,
+                        end=end,
+                        start_time=start,
+                        end_time=stop,
+                        is_chunk=True,
+                        compression=compression,
+                        compressed_size=csize,
+                        uncompressed_size=usize,
                     )
                     blocks.append(last_chunk)
                 elif opcode == Opcode.MESSAGE:
                     _cid, _seq, log_time, _pub = MESSAGE_HEAD.unpack(handle.read(MESSAGE_HEAD.size))
                     if message_run is None:
                         message_run = Block(
-                            offset=position, end=end, start_time=log_time, end_time=log_time,
+                            offset=position,
+                            end=end,
+                            start_time=log_time,
+                            end_time=log_time,
                             is_chunk=False,
                         )
                         blocks.append(message_run)
@@ -228,7 +237,7 @@ def scan_file(path: Path) -> FileScan:
                     message_run.end = end
                 elif opcode == Opcode.MESSAGE_INDEX:
                     if last_chunk is not None:
-                        (channel_id,) = struct.unpack("<H", handle.read(2))
+                        (channel_id,) = struct.unpack('<H', handle.read(2))
                         last_chunk.message_index_offsets[channel_id] = position
                         last_chunk.message_index_length += 9 + length
                         last_chunk.index_end = end
@@ -259,13 +268,13 @@ def scan_file(path: Path) -> FileScan:
                 # other records (summary indexes, attachments, unknown opcodes) are skipped
             except (McapError, struct.error, UnicodeDecodeError, ValueError) as err:
                 raise BagCorruptError(
-                    f"{path}: record at byte {position} (opcode 0x{opcode:02x}) is malformed: {err}"
+                    f'{path}: record at byte {position} (opcode 0x{opcode:02x}) is malformed: {err}'
                 ) from err
             position = end
             handle.seek(position)
         if header is None:
             raise BagTruncatedError(
-                f"{path}: MCAP file of {size} bytes cut before its header record completed; nothing to read"
+                f'{path}: MCAP file of {size} bytes cut before its header record completed; nothing to read'
             )
     report = McapFileReport(
         path=path,
@@ -283,29 +292,29 @@ def scan_file(path: Path) -> FileScan:
 def _bag_files(path: Path) -> tuple[list[Path], dict[str, Any] | None]:
     """The MCAP files of a bag directory (or the file itself) and its parsed metadata.yaml."""
     if not path.exists():
-        raise NotABagError(f"{path}: no such file or directory")
+        raise NotABagError(f'{path}: no such file or directory')
     if path.is_file():
         return [path], None
     if not path.is_dir():
-        raise NotABagError(f"{path}: neither a file nor a directory")
+        raise NotABagError(f'{path}: neither a file nor a directory')
     metadata: dict[str, Any] | None = None
-    metadata_path = path / "metadata.yaml"
+    metadata_path = path / 'metadata.yaml'
     files: list[Path] = []
     if metadata_path.is_file():
         import yaml  # PyYAML, only to read metadata.yaml
 
         try:
-            with open(metadata_path, encoding="utf-8") as handle:
+            with open(metadata_path, encoding='utf-8') as handle:
                 document = yaml.safe_load(handle)
-            metadata = document["rosbag2_bagfile_information"]
-            relative = [str(p) for p in metadata.get("relative_file_paths") or []]
+            metadata = document['rosbag2_bagfile_information']
+            relative = [str(p) for p in metadata.get('relative_file_paths') or []]
         except (OSError, yaml.YAMLError, KeyError, TypeError, AttributeError):
             metadata, relative = None, []
-        files = [path / r for r in relative if (path / r).is_file() and r.endswith(".mcap")]
+        files = [path / r for r in relative if (path / r).is_file() and r.endswith('.mcap')]
     if not files:
-        files = sorted(path.glob("*.mcap"))
+        files = sorted(path.glob('*.mcap'))
     if not files:
-        raise NotABagError(f"{path}: directory holds no .mcap file (not a rosbag2 MCAP bag)")
+        raise NotABagError(f'{path}: directory holds no .mcap file (not a rosbag2 MCAP bag)')
     return files, metadata
 
 
@@ -321,18 +330,18 @@ def message_class(type_name: str, source: Path) -> type:
     cached = _CLASS_CACHE.get(type_name)
     if cached is not None:
         return cached
-    parts = type_name.split("/")
+    parts = type_name.split('/')
     if len(parts) == 2:
-        parts = [parts[0], "msg", parts[1]]
+        parts = [parts[0], 'msg', parts[1]]
     if len(parts) != 3 or not all(parts):
         raise TypeResolutionError(f"{source}: type name {type_name!r} is not 'pkg/msg/Type'")
-    module_name, class_name = f"{parts[0]}.{parts[1]}", parts[2]
+    module_name, class_name = f'{parts[0]}.{parts[1]}', parts[2]
     try:
         cls: type = getattr(importlib.import_module(module_name), class_name)
     except (ImportError, AttributeError) as err:
         raise TypeResolutionError(
-            f"{source}: cannot import {class_name} from {module_name} to decode {type_name} "
-            f"(is the package built and on PYTHONPATH?)"
+            f'{source}: cannot import {class_name} from {module_name} to decode {type_name} '
+            f'(is the package built and on PYTHONPATH?)'
         ) from err
     _CLASS_CACHE[type_name] = cls
     return cls
@@ -417,7 +426,7 @@ class BagReader:
         for scan in self._scans:
             for channel in scan.channels.values():
                 schema = scan.schemas.get(channel.schema_id)
-                out.setdefault(channel.topic, (schema.name if schema else "", channel))
+                out.setdefault(channel.topic, (schema.name if schema else '', channel))
         return out
 
     def _collect_topics(self) -> None:
@@ -428,7 +437,7 @@ class BagReader:
                 assert scan.statistics is not None
                 for channel in scan.channels.values():
                     schema = scan.schemas.get(channel.schema_id)
-                    types.setdefault(channel.topic, schema.name if schema else "")
+                    types.setdefault(channel.topic, schema.name if schema else '')
                     counts[channel.topic] = counts.get(channel.topic, 0) + int(
                         scan.statistics.channel_message_counts.get(channel.id, 0)
                     )
@@ -443,16 +452,16 @@ class BagReader:
                 self._detail_entry(details, scan, scan.channels[channel_id])
             for channel, _schema, row in self._iter_file(scan, None):
                 entry = self._detail_entry(details, scan, channel)
-                entry["message_count"] += 1
+                entry['message_count'] += 1
                 log_time = row[0]
-                if entry["first_log_time_ns"] is None or log_time < entry["first_log_time_ns"]:
-                    entry["first_log_time_ns"] = log_time
-                if entry["last_log_time_ns"] is None or log_time > entry["last_log_time_ns"]:
-                    entry["last_log_time_ns"] = log_time
+                if entry['first_log_time_ns'] is None or log_time < entry['first_log_time_ns']:
+                    entry['first_log_time_ns'] = log_time
+                if entry['last_log_time_ns'] is None or log_time > entry['last_log_time_ns']:
+                    entry['last_log_time_ns'] = log_time
             for channel_id in sorted(scan.channels):
                 self._detail_entry(details, scan, scan.channels[channel_id])
         self._details = details
-        self._topics = {t: TopicInfo(d["type"], d["message_count"]) for t, d in details.items()}
+        self._topics = {t: TopicInfo(d['type'], d['message_count']) for t, d in details.items()}
 
     @staticmethod
     def _detail_entry(details: dict[str, dict[str, Any]], scan: FileScan, channel: Channel) -> dict[str, Any]:
@@ -460,13 +469,13 @@ class BagReader:
         if entry is None:
             schema = scan.schemas.get(channel.schema_id)
             entry = {
-                "type": schema.name if schema else "",
-                "message_count": 0,
-                "offered_qos_profiles": channel.metadata.get("offered_qos_profiles", ""),
-                "type_description_hash": channel.metadata.get("topic_type_hash", ""),
-                "serialization_format": channel.message_encoding,
-                "first_log_time_ns": None,
-                "last_log_time_ns": None,
+                'type': schema.name if schema else '',
+                'message_count': 0,
+                'offered_qos_profiles': channel.metadata.get('offered_qos_profiles', ''),
+                'type_description_hash': channel.metadata.get('topic_type_hash', ''),
+                'serialization_format': channel.message_encoding,
+                'first_log_time_ns': None,
+                'last_log_time_ns': None,
             }
             details[channel.topic] = entry
         return entry
@@ -504,8 +513,8 @@ class BagReader:
             missing = sorted(wanted - known)
             if missing:
                 raise MissingTopicError(
-                    f"{self.path}: topic(s) {', '.join(missing)} not in the bag "
-                    f"(it has {', '.join(sorted(known)) or 'no topics'})"
+                    f'{self.path}: topic(s) {", ".join(missing)} not in the bag '
+                    f'(it has {", ".join(sorted(known)) or "no topics"})'
                 )
         deserialize = None
         if decode:
@@ -519,7 +528,7 @@ class BagReader:
                     continue
                 if end_ns is not None and log_time >= end_ns:
                     continue
-                type_name = schema.name if schema is not None else ""
+                type_name = schema.name if schema is not None else ''
                 data: Any = raw
                 if deserialize is not None:
                     cls = message_class(type_name, source)
@@ -527,8 +536,8 @@ class BagReader:
                         data = deserialize(data, cls)
                     except Exception as err:  # rclpy raises bare RuntimeError/ValueError
                         raise BagCorruptError(
-                            f"{source}: message on {channel.topic} at log time "
-                            f"{log_time} does not deserialise as {type_name}: {err}"
+                            f'{source}: message on {channel.topic} at log time '
+                            f'{log_time} does not deserialise as {type_name}: {err}'
                         ) from err
                 yield BagMessage(channel.topic, type_name, log_time, data, publish_time, sequence)
 
@@ -536,7 +545,9 @@ class BagReader:
         return self.messages()
 
     def _iter_file(
-        self, scan: FileScan, wanted: set[str] | None,
+        self,
+        scan: FileScan,
+        wanted: set[str] | None,
     ) -> Iterator[tuple[Channel, Schema | None, _Row]]:
         """Messages of one file in log-time order (ties in file order), with channel and schema."""
         blocks = scan.blocks
@@ -550,9 +561,9 @@ class BagReader:
         path = scan.report.path
         by_time = operator.itemgetter(0)
         try:
-            handle = open(path, "rb")
+            handle = open(path, 'rb')
         except OSError as err:
-            raise NotABagError(f"{path}: cannot open: {err.strerror}") from err
+            raise NotABagError(f'{path}: cannot open: {err.strerror}') from err
         with handle:
             counter = 0
             for i, block in enumerate(blocks):
@@ -580,8 +591,9 @@ class BagReader:
         return out
 
     @staticmethod
-    def _block_rows(handle: Any, scan: FileScan, block: Block, counter: int,
-                    wanted: set[str] | None = None) -> list[_Row]:
+    def _block_rows(
+        handle: Any, scan: FileScan, block: Block, counter: int, wanted: set[str] | None = None
+    ) -> list[_Row]:
         """The messages of one block as rows; registers Schema/Channel records it holds.
 
         ``wanted``: topics to keep. A message of a known channel of another topic is skipped
@@ -615,12 +627,12 @@ class BagReader:
                 start = position + 9
                 position = start + record_length
                 if position > size:
-                    raise BagCorruptError(f"{path}: chunk at byte {block.offset} holds a cut record")
+                    raise BagCorruptError(f'{path}: chunk at byte {block.offset} holds a cut record')
                 if opcode == Opcode.MESSAGE:
                     if skip and channel_of(data, start)[0] in skip:
                         continue
                     channel_id, sequence, log_time, publish_time = unpack(data, start)
-                    rows.append((log_time, counter, channel_id, sequence, publish_time, data[start + 22:position]))
+                    rows.append((log_time, counter, channel_id, sequence, publish_time, data[start + 22 : position]))
                     counter += 1
                 elif opcode in (Opcode.CHANNEL, Opcode.SCHEMA):
                     stream = ReadDataStream(io.BytesIO(data[start:position]))
@@ -635,7 +647,7 @@ class BagReader:
         for row in rows:
             if row[2] not in channels:
                 raise BagCorruptError(
-                    f"{path}: message at log time {row[0]} uses channel {row[2]} that no Channel record defines"
+                    f'{path}: message at log time {row[0]} uses channel {row[2]} that no Channel record defines'
                 )
         return rows
 

@@ -36,37 +36,37 @@ from mcap.stream_reader import CRCValidationError, get_chunk_data_stream
 from .errors import BagCorruptError
 
 __all__ = [
-    "CHUNK_HEAD",
-    "LIBRARY",
-    "MCAP_MAGIC",
-    "MCAP_PROFILE",
-    "MESSAGE_HEAD",
-    "MESSAGE_RECORD_HEAD",
-    "RECORD_HEAD",
-    "chunk_data",
-    "message_index_record",
-    "record_bytes",
-    "write_summary",
+    'CHUNK_HEAD',
+    'LIBRARY',
+    'MCAP_MAGIC',
+    'MCAP_PROFILE',
+    'MESSAGE_HEAD',
+    'MESSAGE_RECORD_HEAD',
+    'RECORD_HEAD',
+    'chunk_data',
+    'message_index_record',
+    'record_bytes',
+    'write_summary',
 ]
 
-MCAP_MAGIC = b"\x89MCAP0\r\n"
+MCAP_MAGIC = b'\x89MCAP0\r\n'
 #: MCAP profile rosbag2 writes.
-MCAP_PROFILE = "ros2"
+MCAP_PROFILE = 'ros2'
 try:
-    _MCAP_VERSION = version("mcap")
+    _MCAP_VERSION = version('mcap')
 except PackageNotFoundError:  # pragma: no cover - mcap is a hard dependency
-    _MCAP_VERSION = "unknown"
+    _MCAP_VERSION = 'unknown'
 #: MCAP Header ``library`` field.
-LIBRARY = f"auv_bag/1 (mcap-python {_MCAP_VERSION} records)"
+LIBRARY = f'auv_bag/1 (mcap-python {_MCAP_VERSION} records)'
 
 #: Every record: opcode u8, body length u64.
-RECORD_HEAD = struct.Struct("<BQ")
+RECORD_HEAD = struct.Struct('<BQ')
 #: Message body head: channel id, sequence, log time, publish time (then the data).
-MESSAGE_HEAD = struct.Struct("<HIQQ")
+MESSAGE_HEAD = struct.Struct('<HIQQ')
 #: A whole Message record head (opcode, length, then :data:`MESSAGE_HEAD`), for the writer.
-MESSAGE_RECORD_HEAD = struct.Struct("<BQHIQQ")
+MESSAGE_RECORD_HEAD = struct.Struct('<BQHIQQ')
 #: Chunk body head: start time, end time, uncompressed size, CRC, compression name length.
-CHUNK_HEAD = struct.Struct("<QQQII")
+CHUNK_HEAD = struct.Struct('<QQQII')
 
 
 def record_bytes(record: Any) -> bytes:
@@ -80,7 +80,7 @@ def message_index_record(channel_id: int, entries: Sequence[int]) -> bytes:
     """A MessageIndex record of one channel; ``entries`` is flat ``[log_time, offset, ...]``
     (offsets into the chunk's uncompressed records)."""
     n = len(entries) // 2
-    return struct.pack(f"<BQHI{2 * n}Q", Opcode.MESSAGE_INDEX, 6 + 16 * n, channel_id, 16 * n, *entries)
+    return struct.pack(f'<BQHI{2 * n}Q', Opcode.MESSAGE_INDEX, 6 + 16 * n, channel_id, 16 * n, *entries)
 
 
 def chunk_data(path: Path, offset: int, body: bytes, compression: str) -> bytes:
@@ -96,11 +96,11 @@ def chunk_data(path: Path, offset: int, body: bytes, compression: str) -> bytes:
         stream, length = get_chunk_data_stream(chunk, validate_crc=True)
         return bytes(stream.read(length))
     except CRCValidationError as err:
-        raise BagCorruptError(f"{path}: chunk at byte {offset} fails its CRC ({err})") from err
+        raise BagCorruptError(f'{path}: chunk at byte {offset} fails its CRC ({err})') from err
     except Exception as err:  # zstd/lz4 raise their own error types
         raise BagCorruptError(
-            f"{path}: chunk at byte {offset} ({compression or 'uncompressed'}) cannot be decoded: "
-            f"{type(err).__name__}: {err}"
+            f'{path}: chunk at byte {offset} ({compression or "uncompressed"}) cannot be decoded: '
+            f'{type(err).__name__}: {err}'
         ) from err
 
 
@@ -140,7 +140,7 @@ def write_summary(
     for offset in offsets:
         offset.write(builder)
     summary = builder.end()
-    footer_head = struct.pack("<BQQQ", Opcode.FOOTER, 20, summary_start, summary_offset_start)
+    footer_head = struct.pack('<BQQQ', Opcode.FOOTER, 20, summary_start, summary_offset_start)
     summary_crc = zlib.crc32(footer_head, zlib.crc32(summary))
     footer = record_bytes(Footer(summary_start, summary_offset_start, summary_crc))
     tail = data_end + summary + footer + MCAP_MAGIC

@@ -30,7 +30,7 @@ from .metadata import (
 from .reader import BagReader, Block, FileScan
 from .records import MESSAGE_HEAD, RECORD_HEAD, chunk_data, message_index_record, record_bytes, write_summary
 
-__all__ = ["RecoveryReport", "recover"]
+__all__ = ['RecoveryReport', 'recover']
 
 
 @dataclass
@@ -91,10 +91,10 @@ def recover(
     """
     directory = Path(bag_dir)
     if not directory.is_dir():
-        raise NotABagError(f"{directory}: not a bag directory")
+        raise NotABagError(f'{directory}: not a bag directory')
     reader = BagReader(directory)
     if len(reader.files) != 1:
-        raise NotABagError(f"{directory}: recover() handles one-file bags; found {len(reader.files)} .mcap files")
+        raise NotABagError(f'{directory}: recover() handles one-file bags; found {len(reader.files)} .mcap files')
     scan = reader.scans[0]
     report = scan.report
     details = reader.topic_details()
@@ -104,11 +104,11 @@ def recover(
     distro = ros_distro
     if previous is not None:
         try:
-            previous_count = int(previous["message_count"])
+            previous_count = int(previous['message_count'])
         except (KeyError, TypeError, ValueError):
             previous_count = None
-        custom_data = previous.get("custom_data") or None
-        distro = distro or previous.get("ros_distro") or None
+        custom_data = previous.get('custom_data') or None
+        distro = distro or previous.get('ros_distro') or None
     distro = distro or default_ros_distro()
 
     # Topics in channel-id order, as the writer created them.
@@ -121,21 +121,21 @@ def recover(
     for topic in ordered:
         entry = details[topic]
         try:
-            profiles = parse_offered_qos_yaml(entry["offered_qos_profiles"] or "")
+            profiles = parse_offered_qos_yaml(entry['offered_qos_profiles'] or '')
         except ValueError:
             profiles = []
         topics.append(
             TopicSummary(
                 name=topic,
-                type_name=entry["type"],
+                type_name=entry['type'],
                 offered_qos_profiles=profiles,
-                type_description_hash=entry["type_description_hash"] or "",
-                message_count=entry["message_count"],
-                serialization_format=entry["serialization_format"] or "cdr",
+                type_description_hash=entry['type_description_hash'] or '',
+                message_count=entry['message_count'],
+                serialization_format=entry['serialization_format'] or 'cdr',
             )
         )
-    firsts = [d["first_log_time_ns"] for d in details.values() if d["first_log_time_ns"] is not None]
-    lasts = [d["last_log_time_ns"] for d in details.values() if d["last_log_time_ns"] is not None]
+    firsts = [d['first_log_time_ns'] for d in details.values() if d['first_log_time_ns'] is not None]
+    lasts = [d['last_log_time_ns'] for d in details.values() if d['last_log_time_ns'] is not None]
     start = min(firsts) if firsts else 0
     duration = (max(lasts) - start) if lasts else 0
     relative = os.path.relpath(report.path, directory)
@@ -168,14 +168,17 @@ def recover(
 
 
 def _repair_mcap(
-    scan: FileScan, details: dict[str, dict[str, Any]], information: dict[str, Any],
-    start: int, end: int,
+    scan: FileScan,
+    details: dict[str, dict[str, Any]],
+    information: dict[str, Any],
+    start: int,
+    end: int,
 ) -> None:
     """Cut the incomplete tail of ``scan``'s file and append a summary and footer."""
     path = scan.report.path
     cut = scan.data_end_offset if scan.data_end_offset is not None else scan.report.valid_bytes
     chunks = [b for b in scan.blocks if b.is_chunk and b.end <= cut]
-    rebuilt_indexes = b""
+    rebuilt_indexes = b''
     if scan.data_end_offset is None and chunks and max(chunks[-1].end, chunks[-1].index_end) == cut:
         # The cut fell in (or right after) the message indexes of the last chunk: some
         # readers (rosbags) find messages only through them, so write them anew.
@@ -190,7 +193,7 @@ def _repair_mcap(
     for channel in scan.channels.values():
         topic_ids.setdefault(channel.topic, []).append(channel.id)
     for topic, ids in topic_ids.items():
-        count = details.get(topic, {}).get("message_count", 0)
+        count = details.get(topic, {}).get('message_count', 0)
         if count:
             channel_counts[ids[0]] = count
             total += count
@@ -209,18 +212,18 @@ def _repair_mcap(
         for b in chunks
     ]
     try:
-        with open(path, "r+b") as handle:
+        with open(path, 'r+b') as handle:
             handle.truncate(cut)
             handle.seek(cut)
             handle.write(rebuilt_indexes)
             position = cut + len(rebuilt_indexes)
-            if not any(m.name == "rosbag2" for m in metadata_indexes):
+            if not any(m.name == 'rosbag2' for m in metadata_indexes):
                 record = Metadata(
-                    name="rosbag2",
-                    metadata={"serialized_metadata": render_metadata_yaml(information, wrapped=False)},
+                    name='rosbag2',
+                    metadata={'serialized_metadata': render_metadata_yaml(information, wrapped=False)},
                 )
                 blob = record_bytes(record)
-                metadata_indexes.append(MetadataIndex(position, len(blob), "rosbag2"))
+                metadata_indexes.append(MetadataIndex(position, len(blob), 'rosbag2'))
                 handle.write(blob)
                 position += len(blob)
             statistics = Statistics(
@@ -246,12 +249,12 @@ def _repair_mcap(
             handle.flush()
             os.fsync(handle.fileno())
     except OSError as err:
-        raise BagError(f"{path}: cannot repair: {err.strerror}") from err
+        raise BagError(f'{path}: cannot repair: {err.strerror}') from err
 
 
 def _message_indexes(path: Path, block: Block) -> tuple[bytes, dict[int, int]]:
     """MessageIndex records for the chunk ``block``, to be written right after it."""
-    with open(path, "rb") as handle:
+    with open(path, 'rb') as handle:
         handle.seek(block.offset + 9)
         data = chunk_data(path, block.offset, handle.read(block.end - block.offset - 9), block.compression)
     entries: dict[int, list[int]] = {}
@@ -271,4 +274,4 @@ def _message_indexes(path: Path, block: Block) -> tuple[bytes, dict[int, int]]:
         offsets[channel_id] = position
         position += len(record)
         parts.append(record)
-    return b"".join(parts), offsets
+    return b''.join(parts), offsets

@@ -11,6 +11,7 @@ Times are the header stamps (the recorder logs each message at its stamp, so the
 log times too). Works on a bag cut short: it returns what the bag holds up to the cut,
 with ``truncated`` set.
 """
+
 from __future__ import annotations
 
 import pathlib
@@ -54,8 +55,11 @@ def _xyzw(q: Any) -> tuple[float, float, float, float]:
 
 def _odometry_msg(m: Any) -> tuple[Any, ...]:
     pose, twist = m.pose.pose, m.twist.twist
-    return (_ns(m.header.stamp), _xyz(pose.position) + _xyzw(pose.orientation),
-            _xyz(twist.linear) + _xyz(twist.angular))
+    return (
+        _ns(m.header.stamp),
+        _xyz(pose.position) + _xyzw(pose.orientation),
+        _xyz(twist.linear) + _xyz(twist.angular),
+    )
 
 
 def _twist_covariance_msg(m: Any) -> tuple[Any, ...]:
@@ -69,50 +73,98 @@ def _pose_covariance_msg(m: Any) -> tuple[Any, ...]:
 
 
 def _controller_state_msg(m: Any) -> tuple[Any, ...]:
-    return (_ns(m.header.stamp),
-            (m.sliding_surface_roll, m.sliding_surface_pitch, m.reaching_gain_roll, m.reaching_gain_pitch,
-             m.righting_moment_roll, m.righting_moment_pitch),
-            (int(m.mode), int(m.disturbance), int(m.saturated), int(m.input_fault), int(m.fault)))
+    return (
+        _ns(m.header.stamp),
+        (
+            m.sliding_surface_roll,
+            m.sliding_surface_pitch,
+            m.reaching_gain_roll,
+            m.reaching_gain_pitch,
+            m.righting_moment_roll,
+            m.righting_moment_pitch,
+        ),
+        (int(m.mode), int(m.disturbance), int(m.saturated), int(m.input_fault), int(m.fault)),
+    )
 
 
 _CODECS: dict[str, tuple[Callable[[bytes], Any], Callable[[Any], tuple[Any, ...]], tuple[_Field, ...]]] = {
     'rosgraph_msgs/msg/Clock': (lambda d: (cdr.decode_clock(d),), lambda m: (_ns(m.clock),), ()),
-    'nav_msgs/msg/Odometry': (cdr.decode_odometry, _odometry_msg, (
-        ('position', 1, slice(0, 3), _F8), ('orientation', 1, slice(3, 7), _F8),
-        ('linear', 2, slice(0, 3), _F8), ('angular', 2, slice(3, 6), _F8))),
-    'sensor_msgs/msg/Imu': (cdr.decode_imu, lambda m: (
-        _ns(m.header.stamp), _xyzw(m.orientation), _xyz(m.angular_velocity), _xyz(m.linear_acceleration)), (
-        ('orientation', 1, _ALL, _F8), ('angular_velocity', 2, _ALL, _F8), ('linear_acceleration', 3, _ALL, _F8))),
-    'sensor_msgs/msg/JointState': (cdr.decode_joint_state_effort, lambda m: (
-        _ns(m.header.stamp), tuple(m.name), tuple(m.position), tuple(m.velocity), tuple(m.effort)), (
-        ('position', 2, _ALL, _F8), ('velocity', 3, _ALL, _F8), ('effort', 4, _ALL, _F8))),
-    'auv_stab_msgs/msg/FinRateCommand': (cdr.decode_fin_rate, lambda m: (_ns(m.header.stamp), tuple(m.rate)), (
-        ('rate', 1, _ALL, _F8),)),
-    'geometry_msgs/msg/WrenchStamped': (cdr.decode_wrench, lambda m: (
-        _ns(m.header.stamp), _xyz(m.wrench.force) + _xyz(m.wrench.torque)), (
-        ('force', 1, slice(0, 3), _F8), ('torque', 1, slice(3, 6), _F8))),
-    'auv_stab_msgs/msg/WaveElevation': (cdr.decode_elevation, lambda m: (_ns(m.header.stamp), m.elevation), (
-        ('elevation', 1, None, _F8),)),
-    'auv_stab_msgs/msg/ControllerState': (cdr.decode_controller_state, _controller_state_msg, (
-        ('mode', 2, 0, _U8), ('disturbance', 2, 1, _U8),
-        ('sliding_surface_roll', 1, 0, _F8), ('sliding_surface_pitch', 1, 1, _F8),
-        ('reaching_gain_roll', 1, 2, _F8), ('reaching_gain_pitch', 1, 3, _F8),
-        ('righting_moment_roll', 1, 4, _F8), ('righting_moment_pitch', 1, 5, _F8),
-        ('saturated', 2, 2, _U8), ('input_fault', 2, 3, _U8), ('fault', 2, 4, _U8))),
+    'nav_msgs/msg/Odometry': (
+        cdr.decode_odometry,
+        _odometry_msg,
+        (
+            ('position', 1, slice(0, 3), _F8),
+            ('orientation', 1, slice(3, 7), _F8),
+            ('linear', 2, slice(0, 3), _F8),
+            ('angular', 2, slice(3, 6), _F8),
+        ),
+    ),
+    'sensor_msgs/msg/Imu': (
+        cdr.decode_imu,
+        lambda m: (_ns(m.header.stamp), _xyzw(m.orientation), _xyz(m.angular_velocity), _xyz(m.linear_acceleration)),
+        (('orientation', 1, _ALL, _F8), ('angular_velocity', 2, _ALL, _F8), ('linear_acceleration', 3, _ALL, _F8)),
+    ),
+    'sensor_msgs/msg/JointState': (
+        cdr.decode_joint_state_effort,
+        lambda m: (_ns(m.header.stamp), tuple(m.name), tuple(m.position), tuple(m.velocity), tuple(m.effort)),
+        (('position', 2, _ALL, _F8), ('velocity', 3, _ALL, _F8), ('effort', 4, _ALL, _F8)),
+    ),
+    'auv_stab_msgs/msg/FinRateCommand': (
+        cdr.decode_fin_rate,
+        lambda m: (_ns(m.header.stamp), tuple(m.rate)),
+        (('rate', 1, _ALL, _F8),),
+    ),
+    'geometry_msgs/msg/WrenchStamped': (
+        cdr.decode_wrench,
+        lambda m: (_ns(m.header.stamp), _xyz(m.wrench.force) + _xyz(m.wrench.torque)),
+        (('force', 1, slice(0, 3), _F8), ('torque', 1, slice(3, 6), _F8)),
+    ),
+    'auv_stab_msgs/msg/WaveElevation': (
+        cdr.decode_elevation,
+        lambda m: (_ns(m.header.stamp), m.elevation),
+        (('elevation', 1, None, _F8),),
+    ),
+    'auv_stab_msgs/msg/ControllerState': (
+        cdr.decode_controller_state,
+        _controller_state_msg,
+        (
+            ('mode', 2, 0, _U8),
+            ('disturbance', 2, 1, _U8),
+            ('sliding_surface_roll', 1, 0, _F8),
+            ('sliding_surface_pitch', 1, 1, _F8),
+            ('reaching_gain_roll', 1, 2, _F8),
+            ('reaching_gain_pitch', 1, 3, _F8),
+            ('righting_moment_roll', 1, 4, _F8),
+            ('righting_moment_pitch', 1, 5, _F8),
+            ('saturated', 2, 2, _U8),
+            ('input_fault', 2, 3, _U8),
+            ('fault', 2, 4, _U8),
+        ),
+    ),
     # /auv/dvl: linear (n, 3) m/s and angular (n, 3) base_link FLU, covariance (n, 36)
-    'geometry_msgs/msg/TwistWithCovarianceStamped': (cdr.decode_twist_covariance, _twist_covariance_msg, (
-        ('linear', 1, slice(0, 3), _F8), ('angular', 1, slice(3, 6), _F8), ('covariance', 2, _ALL, _F8))),
+    'geometry_msgs/msg/TwistWithCovarianceStamped': (
+        cdr.decode_twist_covariance,
+        _twist_covariance_msg,
+        (('linear', 1, slice(0, 3), _F8), ('angular', 1, slice(3, 6), _F8), ('covariance', 2, _ALL, _F8)),
+    ),
     # /auv/depth: position (n, 3) world ENU (z = -depth), orientation (n, 4) xyzw, covariance (n, 36)
-    'geometry_msgs/msg/PoseWithCovarianceStamped': (cdr.decode_pose_covariance, _pose_covariance_msg, (
-        ('position', 1, slice(0, 3), _F8), ('orientation', 1, slice(3, 7), _F8), ('covariance', 2, _ALL, _F8))),
+    'geometry_msgs/msg/PoseWithCovarianceStamped': (
+        cdr.decode_pose_covariance,
+        _pose_covariance_msg,
+        (('position', 1, slice(0, 3), _F8), ('orientation', 1, slice(3, 7), _F8), ('covariance', 2, _ALL, _F8)),
+    ),
 }
 
 #: Components of the fixed-size array fields that ``_ALL`` takes whole, for the (0, k)
 #: arrays of a topic without messages (a JointState's sequences have no fixed size: 0).
-_WIDTHS = {('sensor_msgs/msg/Imu', 'orientation'): 4, ('sensor_msgs/msg/Imu', 'angular_velocity'): 3,
-           ('sensor_msgs/msg/Imu', 'linear_acceleration'): 3, ('auv_stab_msgs/msg/FinRateCommand', 'rate'): 4,
-           ('geometry_msgs/msg/TwistWithCovarianceStamped', 'covariance'): 36,
-           ('geometry_msgs/msg/PoseWithCovarianceStamped', 'covariance'): 36}
+_WIDTHS = {
+    ('sensor_msgs/msg/Imu', 'orientation'): 4,
+    ('sensor_msgs/msg/Imu', 'angular_velocity'): 3,
+    ('sensor_msgs/msg/Imu', 'linear_acceleration'): 3,
+    ('auv_stab_msgs/msg/FinRateCommand', 'rate'): 4,
+    ('geometry_msgs/msg/TwistWithCovarianceStamped', 'covariance'): 36,
+    ('geometry_msgs/msg/PoseWithCovarianceStamped', 'covariance'): 36,
+}
 
 
 def _empty_fields(type_name: str) -> dict[str, NDArray[Any]]:
@@ -136,25 +188,44 @@ def _empty_fields(type_name: str) -> dict[str, NDArray[Any]]:
 #: (i = 1.., the fin numbering of FinRateCommand.msg); a tuple: ``<field>_<component>_<unit>``.
 _XYZ, _QUAT = ('x', 'y', 'z'), ('x', 'y', 'z', 'w')
 _UNITS: dict[str, dict[str, tuple[str, tuple[str, ...] | str | None]]] = {
-    'nav_msgs/msg/Odometry': {'position': ('m', _XYZ), 'orientation': ('', _QUAT),
-                              'linear': ('m_s', _XYZ), 'angular': ('rad_s', _XYZ)},
-    'sensor_msgs/msg/Imu': {'orientation': ('', _QUAT), 'angular_velocity': ('rad_s', _XYZ),
-                            'linear_acceleration': ('m_s2', _XYZ)},
-    'sensor_msgs/msg/JointState': {'position': ('rad', 'fin'), 'velocity': ('rad_s', 'fin'),
-                                   'effort': ('N_m', 'fin')},
+    'nav_msgs/msg/Odometry': {
+        'position': ('m', _XYZ),
+        'orientation': ('', _QUAT),
+        'linear': ('m_s', _XYZ),
+        'angular': ('rad_s', _XYZ),
+    },
+    'sensor_msgs/msg/Imu': {
+        'orientation': ('', _QUAT),
+        'angular_velocity': ('rad_s', _XYZ),
+        'linear_acceleration': ('m_s2', _XYZ),
+    },
+    'sensor_msgs/msg/JointState': {'position': ('rad', 'fin'), 'velocity': ('rad_s', 'fin'), 'effort': ('N_m', 'fin')},
     'auv_stab_msgs/msg/FinRateCommand': {'rate': ('rad_s', 'fin')},
     'geometry_msgs/msg/WrenchStamped': {'force': ('N', _XYZ), 'torque': ('N_m', _XYZ)},
     'auv_stab_msgs/msg/WaveElevation': {'elevation': ('m', None)},
     'auv_stab_msgs/msg/ControllerState': {
-        'mode': ('', None), 'disturbance': ('', None),
-        'sliding_surface_roll': ('rad_s', None), 'sliding_surface_pitch': ('rad_s', None),
-        'reaching_gain_roll': ('rad_s2', None), 'reaching_gain_pitch': ('rad_s2', None),
-        'righting_moment_roll': ('N_m', None), 'righting_moment_pitch': ('N_m', None),
-        'saturated': ('', None), 'input_fault': ('', None), 'fault': ('', None)},
-    'geometry_msgs/msg/TwistWithCovarianceStamped': {'linear': ('m_s', _XYZ), 'angular': ('rad_s', _XYZ),
-                                                    'covariance': ('', tuple(str(i) for i in range(36)))},
-    'geometry_msgs/msg/PoseWithCovarianceStamped': {'position': ('m', _XYZ), 'orientation': ('', _QUAT),
-                                                   'covariance': ('', tuple(str(i) for i in range(36)))},
+        'mode': ('', None),
+        'disturbance': ('', None),
+        'sliding_surface_roll': ('rad_s', None),
+        'sliding_surface_pitch': ('rad_s', None),
+        'reaching_gain_roll': ('rad_s2', None),
+        'reaching_gain_pitch': ('rad_s2', None),
+        'righting_moment_roll': ('N_m', None),
+        'righting_moment_pitch': ('N_m', None),
+        'saturated': ('', None),
+        'input_fault': ('', None),
+        'fault': ('', None),
+    },
+    'geometry_msgs/msg/TwistWithCovarianceStamped': {
+        'linear': ('m_s', _XYZ),
+        'angular': ('rad_s', _XYZ),
+        'covariance': ('', tuple(str(i) for i in range(36))),
+    },
+    'geometry_msgs/msg/PoseWithCovarianceStamped': {
+        'position': ('m', _XYZ),
+        'orientation': ('', _QUAT),
+        'covariance': ('', tuple(str(i) for i in range(36))),
+    },
 }
 
 
@@ -213,8 +284,9 @@ class Series:
         return pd.DataFrame(series_columns(self), index=pd.Index(self.t, name='t_s'))
 
 
-def _columns(bag: pathlib.Path, topic: str, type_name: str,
-             rows: list[tuple[Any, ...]]) -> tuple[NDArray[np.int64], dict[str, NDArray[Any]]]:
+def _columns(
+    bag: pathlib.Path, topic: str, type_name: str, rows: list[tuple[Any, ...]]
+) -> tuple[NDArray[np.int64], dict[str, NDArray[Any]]]:
     """Stamps (ns) and named field arrays of decoded rows."""
     fields: dict[str, NDArray[Any]] = {}
     groups: dict[tuple[int, type], NDArray[Any]] = {}
@@ -229,8 +301,9 @@ def _columns(bag: pathlib.Path, topic: str, type_name: str,
     return np.asarray([r[0] for r in rows], dtype=np.int64), fields
 
 
-def _decode(reader: BagReader, topic: str, type_name: str, raws: list[bytes],
-            codec: bool) -> tuple[NDArray[np.int64], dict[str, NDArray[Any]]]:
+def _decode(
+    reader: BagReader, topic: str, type_name: str, raws: list[bytes], codec: bool
+) -> tuple[NDArray[np.int64], dict[str, NDArray[Any]]]:
     decoder, from_msg, _ = _CODECS[type_name]
     if codec and all(cdr.is_little_endian(r) for r in raws):
         try:
@@ -241,6 +314,7 @@ def _decode(reader: BagReader, topic: str, type_name: str, raws: list[bytes],
         from rclpy.serialization import deserialize_message  # optional dependency (the fallback)
 
         from auv_bag.reader import message_class
+
         cls = message_class(type_name, reader.path)
         rows = [from_msg(deserialize_message(r, cls)) for r in raws]
     return _columns(reader.path, topic, type_name, rows)
@@ -249,8 +323,10 @@ def _decode(reader: BagReader, topic: str, type_name: str, raws: list[bytes],
 def _types_and_hashes(reader: BagReader) -> dict[str, tuple[str, str]]:
     """Topic -> (type, recorded type hash), from the Channel records the scan found (no chunk
     is read); from ``topic_details()`` (reads every chunk) if channels live inside chunks."""
-    out = {topic: (type_name, channel.metadata.get('topic_type_hash', ''))
-           for topic, (type_name, channel) in reader.channel_topics().items()}
+    out = {
+        topic: (type_name, channel.metadata.get('topic_type_hash', ''))
+        for topic, (type_name, channel) in reader.channel_topics().items()
+    }
     if set(out) != set(reader.topics()):
         out = {t: (d['type'], d['type_description_hash']) for t, d in reader.topic_details().items()}
     return out
@@ -268,8 +344,10 @@ def read_series(reader: BagReader, topics: Iterable[str], *, batch: int = 8192) 
     details = _types_and_hashes(reader)
     missing = [t for t in topics if t not in details]
     if missing:
-        raise MissingTopicError(f'{reader.path}: topic(s) {", ".join(missing)} not in the bag '
-                                f'(it has {", ".join(sorted(details)) or "no topics"})')
+        raise MissingTopicError(
+            f'{reader.path}: topic(s) {", ".join(missing)} not in the bag '
+            f'(it has {", ".join(sorted(details)) or "no topics"})'
+        )
     wanted = [t for t in topics if details[t][0] in _CODECS]
     codec = {t: details[t][1] == cdr.TYPE_HASHES.get(details[t][0]) for t in wanted}
     pending: dict[str, list[bytes]] = {t: [] for t in wanted}
@@ -341,8 +419,10 @@ class RunData:
         """
         if topic is not None:
             if topic not in self.series:
-                raise MissingTopicError(f'{self.bag}: topic {topic} was not read (read: '
-                                        f'{", ".join(sorted(self.series))}); pass it to load_run(topics=...)')
+                raise MissingTopicError(
+                    f'{self.bag}: topic {topic} was not read (read: '
+                    f'{", ".join(sorted(self.series))}); pass it to load_run(topics=...)'
+                )
             return self.series[topic].to_pandas()
         import pandas as pd  # optional dependency
 
@@ -365,8 +445,10 @@ def load_run(bag: pathlib.Path | str, topics: Iterable[str] = (ODOM,), *, option
     need = list(dict.fromkeys([ODOM, *topics]))
     missing = [t for t in need if t not in have]
     if missing:
-        raise MissingTopicError(f'{path}: topic {", ".join(missing)} is missing; the report needs it '
-                                f'(the bag has {", ".join(sorted(have)) or "no topics"})')
+        raise MissingTopicError(
+            f'{path}: topic {", ".join(missing)} is missing; the report needs it '
+            f'(the bag has {", ".join(sorted(have)) or "no topics"})'
+        )
     extra = [t for t in optional if t in have and t not in need]
     series = read_series(reader, need + extra)
     odom = series[ODOM]
@@ -374,8 +456,17 @@ def load_run(bag: pathlib.Path | str, topics: Iterable[str] = (ODOM,), *, option
         cut = ' (the bag is cut short before its first complete chunk)' if reader.truncated else ''
         raise SeriesError(f'{path}: topic /auv/odom holds no message{cut}')
     phi, theta = _roll_pitch(odom)
-    return RunData(bag=path, truncated=bool(reader.truncated), lost_bytes=int(reader.lost_bytes), topics=have,
-                   metadata=reader.metadata, series=series, t=odom.t, phi=phi, theta=theta)
+    return RunData(
+        bag=path,
+        truncated=bool(reader.truncated),
+        lost_bytes=int(reader.lost_bytes),
+        topics=have,
+        metadata=reader.metadata,
+        series=series,
+        t=odom.t,
+        phi=phi,
+        theta=theta,
+    )
 
 
 @dataclass

@@ -75,7 +75,7 @@ from .records import (
     write_summary,
 )
 
-__all__ = ["BagWriter", "Compression"]
+__all__ = ['BagWriter', 'Compression']
 
 _DEFAULT_CHUNK_SIZE = 512 * 1024  # uncompressed bytes per chunk (B)
 _DEFAULT_CHUNK_MAX_AGE_S = 1.0  # wall time a chunk may stay open (s)
@@ -88,9 +88,9 @@ _U64_MAX = 2**64 - 1
 class Compression(Enum):
     """MCAP chunk compression. Foxglove, rosbag2 and mcap readers read all three."""
 
-    NONE = ""
-    ZSTD = "zstd"
-    LZ4 = "lz4"
+    NONE = ''
+    ZSTD = 'zstd'
+    LZ4 = 'lz4'
 
 
 _DEFERRED_SIGNALS = frozenset({signal.SIGINT, signal.SIGTERM})
@@ -101,7 +101,7 @@ def _signals_deferred() -> Iterator[None]:
     """Hold SIGINT/SIGTERM while a chunk or the summary is written, so that a Ctrl-C can
     neither leave a chunk half-committed nor make ``close()`` write it twice. Python runs
     the handler (KeyboardInterrupt) right after the block."""
-    if not hasattr(signal, "pthread_sigmask"):  # pragma: no cover - Windows
+    if not hasattr(signal, 'pthread_sigmask'):  # pragma: no cover - Windows
         yield
         return
     previous = signal.pthread_sigmask(signal.SIG_BLOCK, _DEFERRED_SIGNALS)
@@ -120,13 +120,25 @@ class _Channel:
     """Per-topic state of a :class:`BagWriter` (hot path: plain slots)."""
 
     __slots__ = (
-        "id", "topic", "type_name", "qos_yaml", "qos_profiles", "type_hash",
-        "sequence", "index", "committed",
+        'id',
+        'topic',
+        'type_name',
+        'qos_yaml',
+        'qos_profiles',
+        'type_hash',
+        'sequence',
+        'index',
+        'committed',
     )
 
     def __init__(
-        self, channel_id: int, topic: str, type_name: str, qos_yaml: str,
-        qos_profiles: list[dict[str, Any]], type_hash: str,
+        self,
+        channel_id: int,
+        topic: str,
+        type_name: str,
+        qos_yaml: str,
+        qos_profiles: list[dict[str, Any]],
+        type_hash: str,
     ) -> None:
         self.id = channel_id
         self.topic = topic
@@ -204,18 +216,18 @@ class BagWriter:
         custom_data: Mapping[str, str] | None = None,
     ) -> None:
         if not isinstance(compression, Compression):
-            raise BagWriteError(f"{bag_dir}: compression must be a Compression, got {compression!r}")
+            raise BagWriteError(f'{bag_dir}: compression must be a Compression, got {compression!r}')
         if chunk_size < 1:
-            raise BagWriteError(f"{bag_dir}: chunk_size={chunk_size} must be >= 1 byte")
+            raise BagWriteError(f'{bag_dir}: chunk_size={chunk_size} must be >= 1 byte')
         if chunk_max_age_s <= 0 or metadata_interval_s < 0:
             raise BagWriteError(
-                f"{bag_dir}: chunk_max_age_s={chunk_max_age_s} must be > 0 and "
-                f"metadata_interval_s={metadata_interval_s} >= 0"
+                f'{bag_dir}: chunk_max_age_s={chunk_max_age_s} must be > 0 and '
+                f'metadata_interval_s={metadata_interval_s} >= 0'
             )
         self._dir = Path(bag_dir)
         if self._dir.exists() and (not self._dir.is_dir() or any(self._dir.iterdir())):
-            raise BagExistsError(f"{self._dir}: output bag directory already exists and is not empty")
-        self._relative_path = f"{self._dir.name}_0.mcap"
+            raise BagExistsError(f'{self._dir}: output bag directory already exists and is not empty')
+        self._relative_path = f'{self._dir.name}_0.mcap'
         self._mcap_path = self._dir / self._relative_path
         self._compression = compression
         self._compress = _make_compressor(compression, compression_level)
@@ -241,9 +253,9 @@ class BagWriter:
         self._last_metadata = 0.0
         try:
             self._dir.mkdir(parents=True, exist_ok=True)
-            self._file: IO[bytes] = open(self._mcap_path, "wb")
+            self._file: IO[bytes] = open(self._mcap_path, 'wb')
         except OSError as err:
-            raise BagWriteError(f"{self._mcap_path}: cannot create bag file: {err.strerror}") from err
+            raise BagWriteError(f'{self._mcap_path}: cannot create bag file: {err.strerror}') from err
         header = MCAP_MAGIC + record_bytes(Header(MCAP_PROFILE, LIBRARY))
         self._position = 0
         self._write_raw(header)
@@ -305,21 +317,20 @@ class BagWriter:
                 a bad QoS string, or a type whose definition cannot be found.
         """
         if self._closed:
-            raise BagWriteError(f"{self._mcap_path}: add_topic({name!r}) on a closed writer")
+            raise BagWriteError(f'{self._mcap_path}: add_topic({name!r}) on a closed writer')
         if not isinstance(name, str) or not name:
-            raise BagWriteError(f"{self._mcap_path}: topic name must be a non-empty string, got {name!r}")
+            raise BagWriteError(f'{self._mcap_path}: topic name must be a non-empty string, got {name!r}')
         existing = self._by_topic.get(name)
         if existing is not None:
             if existing.type_name != type_name:
                 raise BagWriteError(
-                    f"{self._mcap_path}: topic {name} already added with type "
-                    f"{existing.type_name}, not {type_name}"
+                    f'{self._mcap_path}: topic {name} already added with type {existing.type_name}, not {type_name}'
                 )
             return existing.id
         try:
             definition: MessageDefinition = message_definition(type_name)
         except BagError as err:
-            raise BagWriteError(f"{self._mcap_path}: topic {name}: {err}") from err
+            raise BagWriteError(f'{self._mcap_path}: topic {name}: {err}') from err
         qos_yaml, qos_profiles = self._qos(name, qos_profile_yaml)
         type_hash = definition.type_description_hash if type_description_hash is None else type_description_hash
 
@@ -330,19 +341,19 @@ class BagWriter:
                 id=len(self._schemas) + 1,
                 name=definition.schema_name,
                 encoding=definition.encoding,
-                data=definition.text.encode("utf-8"),
+                data=definition.text.encode('utf-8'),
             )
             self._schemas[type_name] = schema
             records += record_bytes(schema)
         channel_id = len(self._channels) + 1
         if channel_id > 0xFFFF:
-            raise BagWriteError(f"{self._mcap_path}: more than 65535 topics")
+            raise BagWriteError(f'{self._mcap_path}: more than 65535 topics')
         channel_record = Channel(
             id=channel_id,
             topic=name,
             message_encoding=SERIALIZATION_FORMAT,
             schema_id=schema.id,
-            metadata={"offered_qos_profiles": qos_yaml, "topic_type_hash": type_hash},
+            metadata={'offered_qos_profiles': qos_yaml, 'topic_type_hash': type_hash},
         )
         records += record_bytes(channel_record)
         # Outside any chunk, before any message of the channel: a stream reader of a
@@ -355,9 +366,7 @@ class BagWriter:
         self._write_metadata()
         return channel_id
 
-    def _qos(
-        self, topic: str, qos: str | QosProfile | Sequence[QosProfile] | None
-    ) -> tuple[str, list[dict[str, Any]]]:
+    def _qos(self, topic: str, qos: str | QosProfile | Sequence[QosProfile] | None) -> tuple[str, list[dict[str, Any]]]:
         if qos is None:
             profiles: list[dict[str, Any]] = [QosProfile().as_dict()]
             return offered_qos_yaml(profiles), profiles
@@ -368,14 +377,14 @@ class BagWriter:
             try:
                 profiles = parse_offered_qos_yaml(qos)
             except ValueError as err:
-                raise BagWriteError(f"{self._mcap_path}: topic {topic}: {err}") from err
-            return qos.rstrip("\n") if qos.strip() else "[]", profiles
+                raise BagWriteError(f'{self._mcap_path}: topic {topic}: {err}') from err
+            return qos.rstrip('\n') if qos.strip() else '[]', profiles
         if all(isinstance(p, QosProfile) for p in qos):
             profiles = [p.as_dict() for p in qos]
             return offered_qos_yaml(profiles), profiles
         raise BagWriteError(
-            f"{self._mcap_path}: topic {topic}: qos_profile_yaml must be a YAML string, "
-            f"a QosProfile or a list of them, got {type(qos).__name__}"
+            f'{self._mcap_path}: topic {topic}: qos_profile_yaml must be a YAML string, '
+            f'a QosProfile or a list of them, got {type(qos).__name__}'
         )
 
     # -- messages -------------------------------------------------------------------------
@@ -410,14 +419,17 @@ class BagWriter:
         sequence = (channel.sequence + 1) & 0xFFFFFFFF
         try:
             # One append, so a signal (KeyboardInterrupt) can never leave half a record.
-            buf += MESSAGE_RECORD_HEAD.pack(
-                5, _MESSAGE_FIXED + len(data), channel.id, sequence, log_time_ns, publish_time_ns
-            ) + data
+            buf += (
+                MESSAGE_RECORD_HEAD.pack(
+                    5, _MESSAGE_FIXED + len(data), channel.id, sequence, log_time_ns, publish_time_ns
+                )
+                + data
+            )
         except (struct.error, TypeError) as err:
             raise BagWriteError(
-                f"{self._mcap_path}: topic {topic}: bad message (data must be bytes, times "
-                f"integers in [0, 2**64) ns; got log_time_ns={log_time_ns!r}, "
-                f"publish_time_ns={publish_time_ns!r}, data {type(data).__name__})"
+                f'{self._mcap_path}: topic {topic}: bad message (data must be bytes, times '
+                f'integers in [0, 2**64) ns; got log_time_ns={log_time_ns!r}, '
+                f'publish_time_ns={publish_time_ns!r}, data {type(data).__name__})'
             ) from err
         channel.sequence = sequence
         index = channel.index
@@ -435,8 +447,8 @@ class BagWriter:
 
     def _refuse_topic(self, topic: str) -> NoReturn:
         if self._closed:
-            raise BagWriteError(f"{self._mcap_path}: write({topic!r}) on a closed writer")
-        raise BagWriteError(f"{self._mcap_path}: write to topic {topic!r} that was never added")
+            raise BagWriteError(f'{self._mcap_path}: write({topic!r}) on a closed writer')
+        raise BagWriteError(f'{self._mcap_path}: write to topic {topic!r} that was never added')
 
     def flush(self) -> None:
         """Close the open chunk (if any), hand it to the OS and rewrite metadata.yaml.
@@ -456,7 +468,7 @@ class BagWriter:
             self._file.write(data)
             self._file.flush()
         except OSError as err:
-            raise BagWriteError(f"{self._mcap_path}: write failed: {err.strerror}") from err
+            raise BagWriteError(f'{self._mcap_path}: write failed: {err.strerror}') from err
         self._position += len(data)
 
     def _finish_chunk(self, *, force_metadata: bool = False) -> None:
@@ -478,11 +490,17 @@ class BagWriter:
         chunk_start_offset = self._position
         parts: list[bytes] = [
             struct.pack(
-                "<BQQQQII", Opcode.CHUNK, body_length, self._chunk_start, self._chunk_end,
-                uncompressed_size, crc, len(compression),
+                '<BQQQQII',
+                Opcode.CHUNK,
+                body_length,
+                self._chunk_start,
+                self._chunk_end,
+                uncompressed_size,
+                crc,
+                len(compression),
             ),
             compression,
-            struct.pack("<Q", len(compressed)),
+            struct.pack('<Q', len(compressed)),
             compressed,
         ]
         chunk_length = 9 + body_length
@@ -499,14 +517,14 @@ class BagWriter:
             index_position += len(record)
             parts.append(record)
             counts.append((channel, n))
-        blob = b"".join(parts)
+        blob = b''.join(parts)
         try:
             self._file.write(blob)
             self._file.flush()
             if self._fsync:
                 os.fsync(self._file.fileno())
         except OSError as err:
-            raise BagWriteError(f"{self._mcap_path}: write failed: {err.strerror}") from err
+            raise BagWriteError(f'{self._mcap_path}: write failed: {err.strerror}') from err
         self._position += len(blob)
         self._chunk_indexes.append(
             ChunkIndex(
@@ -561,7 +579,7 @@ class BagWriter:
         try:
             write_metadata_yaml(self._dir, render_metadata_yaml(self._information()), fsync=self._fsync)
         except OSError as err:
-            raise BagWriteError(f"{self._dir / 'metadata.yaml'}: write failed: {err.strerror}") from err
+            raise BagWriteError(f'{self._dir / "metadata.yaml"}: write failed: {err.strerror}') from err
         self._last_metadata = time.monotonic()
 
     # -- closing --------------------------------------------------------------------------
@@ -583,11 +601,11 @@ class BagWriter:
                 self._commit_chunk()
             information = self._information()
             metadata = Metadata(
-                name="rosbag2",
-                metadata={"serialized_metadata": render_metadata_yaml(information, wrapped=False)},
+                name='rosbag2',
+                metadata={'serialized_metadata': render_metadata_yaml(information, wrapped=False)},
             )
             metadata_bytes = record_bytes(metadata)
-            metadata_index = MetadataIndex(offset=self._position, length=len(metadata_bytes), name="rosbag2")
+            metadata_index = MetadataIndex(offset=self._position, length=len(metadata_bytes), name='rosbag2')
             self._write_raw(metadata_bytes)
             total = sum(c.committed for c in self._channels)
             statistics = Statistics(
@@ -615,7 +633,7 @@ class BagWriter:
                 os.fsync(self._file.fileno())
             self._file.close()
         except OSError as err:
-            raise BagWriteError(f"{self._mcap_path}: closing failed: {err.strerror}") from err
+            raise BagWriteError(f'{self._mcap_path}: closing failed: {err.strerror}') from err
         finally:
             self._closed = True
             self._by_topic = {}

@@ -16,6 +16,7 @@ sea:
 
 Importing this package imports neither numba nor the submodules.
 """
+
 from __future__ import annotations
 
 from auv_core.errors import CoreError, CoreInputError, CoreParamError

@@ -35,6 +35,7 @@ Defaults (``ActuatorParams``):
 - accel_max = rate_max / 0.1 s = 600 deg/s^2: full rate in one time constant of the
   first-order plane actuator lag, T = 0.1 s, of the current MSS ``npsauv.m``.
 """
+
 from __future__ import annotations
 
 import math
@@ -68,24 +69,57 @@ class ActuatorMode(Enum):
 class ActuatorParams:
     """Fin actuator parameters (module docstring gives the sources)."""
 
-    mode: ActuatorMode = param(ActuatorMode.IDEAL, doc='fin actuator model: ideal (the seed: no limits), '
-                               'limited (angle, rate, acceleration limits) or servo (first-order lag '
-                               'with rate and angle limits, auv_plant.fin_actuator)', source='seed [49]')
-    angle_max: float = param(math.radians(20.0), unit='rad', low=0.0, high=0.5 * math.pi, low_open=True,
-                             doc='fin angle stop', source='MSS npsauv.m: 20 deg')
-    rate_max: float = param(math.radians(60.0), unit='rad/s', low=0.0, high=100.0, low_open=True,
-                            doc='fin rate limit (limited and servo modes)',
-                            source='ASSUMPTION: 60 deg/s (no published fin rate for NPS AUV II, REMUS, Iver '
-                                   'or Bluefin; docs/realistic-vehicle.md, sensitivity in docs/results.md)')
-    accel_max: float = param(math.radians(60.0) / 0.1, unit='rad/s^2', low=0.0, high=1.0e4, low_open=True,
-                             doc='fin acceleration limit (limited mode)',
-                             source='rate_max / T, T = 0.1 s of MSS npsauv.m')
-    stuck_fin: int = param(0, low=0, high=4,
-                           doc='a fin that ignores its commands (1..4; 0: none): it holds its angle (a '
-                               'jammed servo; robustness studies)', source='fault study: none by default')
-    time_constant: float = param(0.1, unit='s', low=0.0, high=10.0, low_open=True,
-                                 doc='time constant T of the first-order fin servo lag (servo mode)',
-                                 source='MSS npsauv.m: T_actuator = 0.1 s (first-order lag)')
+    mode: ActuatorMode = param(
+        ActuatorMode.IDEAL,
+        doc='fin actuator model: ideal (the seed: no limits), '
+        'limited (angle, rate, acceleration limits) or servo (first-order lag '
+        'with rate and angle limits, auv_plant.fin_actuator)',
+        source='seed [49]',
+    )
+    angle_max: float = param(
+        math.radians(20.0),
+        unit='rad',
+        low=0.0,
+        high=0.5 * math.pi,
+        low_open=True,
+        doc='fin angle stop',
+        source='MSS npsauv.m: 20 deg',
+    )
+    rate_max: float = param(
+        math.radians(60.0),
+        unit='rad/s',
+        low=0.0,
+        high=100.0,
+        low_open=True,
+        doc='fin rate limit (limited and servo modes)',
+        source='ASSUMPTION: 60 deg/s (no published fin rate for NPS AUV II, REMUS, Iver '
+        'or Bluefin; docs/realistic-vehicle.md, sensitivity in docs/results.md)',
+    )
+    accel_max: float = param(
+        math.radians(60.0) / 0.1,
+        unit='rad/s^2',
+        low=0.0,
+        high=1.0e4,
+        low_open=True,
+        doc='fin acceleration limit (limited mode)',
+        source='rate_max / T, T = 0.1 s of MSS npsauv.m',
+    )
+    stuck_fin: int = param(
+        0,
+        low=0,
+        high=4,
+        doc='a fin that ignores its commands (1..4; 0: none): it holds its angle (a jammed servo; robustness studies)',
+        source='fault study: none by default',
+    )
+    time_constant: float = param(
+        0.1,
+        unit='s',
+        low=0.0,
+        high=10.0,
+        low_open=True,
+        doc='time constant T of the first-order fin servo lag (servo mode)',
+        source='MSS npsauv.m: T_actuator = 0.1 s (first-order lag)',
+    )
 
     def validate(self) -> ActuatorParams:
         """Check every field; raise ``CoreParamError`` (one line) on the first bad one."""

@@ -10,6 +10,7 @@
 The plant's errors (``auv_plant.errors.PlantError``) derive from these, so a caller that
 validates any vehicle or plant parameter catches :class:`CoreParamError`.
 """
+
 from __future__ import annotations
 
 __all__ = ['CoreError', 'CoreParamError', 'CoreInputError']

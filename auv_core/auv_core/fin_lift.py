@@ -27,6 +27,7 @@ Two published parameter sets (:class:`FinLiftParams` factories):
 |alpha_i| <= angle_max at a speed: alone (the other moment free) and pure (the other moment
 zero). Values and sources: ``docs/realistic-vehicle.md``.
 """
+
 from __future__ import annotations
 
 import itertools
@@ -51,12 +52,17 @@ __all__ = [
 MOUNTING_SIGN = (1.0, 1.0, -1.0, -1.0)
 _DEG = math.pi / 180.0
 _LAWS = ('sincos', 'linear')
-_ANGLE_MAX_SPEC = Spec(unit='rad', low=0.0, high=0.25 * math.pi, low_open=True,
-                       doc='fin angle limit of the authority bound (f(alpha) increasing up to 45 deg)')
+_ANGLE_MAX_SPEC = Spec(
+    unit='rad',
+    low=0.0,
+    high=0.25 * math.pi,
+    low_open=True,
+    doc='fin angle limit of the authority bound (f(alpha) increasing up to 45 deg)',
+)
 
 # Whicker & Fehlner (1958) lift slope of the seed fin, AR = e^2 / S = 0.5:
-_AR_SEED = 0.25 ** 2 / (0.5 * 0.25)
-_CLA_SEED = 1.8 * math.pi * _AR_SEED / (1.8 + math.sqrt(_AR_SEED ** 2 + 4.0))
+_AR_SEED = 0.25**2 / (0.5 * 0.25)
+_CLA_SEED = 1.8 * math.pi * _AR_SEED / (1.8 + math.sqrt(_AR_SEED**2 + 4.0))
 _SCLA_SEED = 0.5 * 0.25 * _CLA_SEED
 # MSS npsauv.m (Healey & Lienard 1993): L, Zds, Zdb2, Mds, Mdb2.
 _L, _ZDS, _ZDB2, _MDS, _MDB2 = 5.3, -7.3e-2, -1.3e-2, -4.1e-2, 3.5e-3
@@ -67,26 +73,46 @@ class FinLiftParams:
     """Per-fin lift gain S C_La (m^2/rad) and position (m, FRD) of fins 1..4."""
 
     lift_area: tuple[float, float, float, float] = param(
-        (_SCLA_SEED,) * 4, unit='m^2/rad', low=0.0, high=10.0,
+        (_SCLA_SEED,) * 4,
+        unit='m^2/rad',
+        low=0.0,
+        high=10.0,
         doc='lift gain S C_La of fins 1..4 (fin area times lift slope)',
         source='S C_La: seed Table I fin (S = 0.125 m^2) x Whicker & Fehlner 1958 '
-               '(0.732 /rad); npsauv_mss(): MSS npsauv.m Zds/2, Zdb2')
+        '(0.732 /rad); npsauv_mss(): MSS npsauv.m Zds/2, Zdb2',
+    )
     x: tuple[float, float, float, float] = param(
-        (-2.0, 2.0, 2.0, -2.0), unit='m', low=-4.0, high=4.0,
+        (-2.0, 2.0, 2.0, -2.0),
+        unit='m',
+        low=-4.0,
+        high=4.0,
         doc='fin centre of pressure x of fins 1..4 (FRD, forward)',
-        source='seed Table I L_f = 2 m; npsauv_mss(): x = -L M\'/Z\' from MSS npsauv.m '
-               '(-2.977 m, aft of the 2.65 m tail: the centre of pressure of the '
-               'coefficients, hull interference included)')
+        source="seed Table I L_f = 2 m; npsauv_mss(): x = -L M'/Z' from MSS npsauv.m "
+        '(-2.977 m, aft of the 2.65 m tail: the centre of pressure of the '
+        'coefficients, hull interference included)',
+    )
     y: tuple[float, float, float, float] = param(
-        (0.625, 0.625, -0.625, -0.625), unit='m', low=-3.0, high=3.0,
+        (0.625, 0.625, -0.625, -0.625),
+        unit='m',
+        low=-3.0,
+        high=3.0,
         doc='fin centre of pressure y of fins 1..4 (FRD, starboard)',
-        source='seed Table I l_f = 0.625 m (npsauv_mss(): ASSUMPTION, not in MSS)')
-    rho: float = param(1025.0, unit='kg/m^3', low=900.0, high=1100.0,
-                       doc='sea-water density',
-                       source='nps-auv-ii.md: rho = 1025 kg/m^3 (MSS npsauv.m)')
-    law: str = param('sincos', choices=_LAWS,
-                     doc="lift law f(alpha): 'sincos' (sin cos, as fins.fin_wrench) or 'linear' (alpha)",
-                     source='seed fins.fin_wrench (sincos); textbook linear lift')
+        source='seed Table I l_f = 0.625 m (npsauv_mss(): ASSUMPTION, not in MSS)',
+    )
+    rho: float = param(
+        1025.0,
+        unit='kg/m^3',
+        low=900.0,
+        high=1100.0,
+        doc='sea-water density',
+        source='nps-auv-ii.md: rho = 1025 kg/m^3 (MSS npsauv.m)',
+    )
+    law: str = param(
+        'sincos',
+        choices=_LAWS,
+        doc="lift law f(alpha): 'sincos' (sin cos, as fins.fin_wrench) or 'linear' (alpha)",
+        source='seed fins.fin_wrench (sincos); textbook linear lift',
+    )
 
     def validate(self) -> FinLiftParams:
         """Check every field; raise ``CoreParamError`` (one line) on the first bad one."""
@@ -94,7 +120,8 @@ class FinLiftParams:
             v = getattr(self, name)
             if not (isinstance(v, tuple) and len(v) == 4):
                 raise CoreParamError(
-                    f'FinLiftParams.{name} = {format_value(v)}: allowed a tuple of 4 numbers (fins 1..4)')
+                    f'FinLiftParams.{name} = {format_value(v)}: allowed a tuple of 4 numbers (fins 1..4)'
+                )
         check_named_fields(self)
         return self
 
@@ -111,8 +138,7 @@ class FinLiftParams:
         bow = _L * _L * abs(_ZDB2)
         xs = -_L * _MDS / _ZDS  # -2.977 m: M = -x Fz with Zds, Mds < 0
         xb = -_L * _MDB2 / _ZDB2  # +1.427 m
-        return FinLiftParams(lift_area=(stern, bow, bow, stern), x=(xs, xb, xb, xs),
-                             y=(l_f, l_f, -l_f, -l_f), law=law)
+        return FinLiftParams(lift_area=(stern, bow, bow, stern), x=(xs, xb, xb, xs), y=(l_f, l_f, -l_f, -l_f), law=law)
 
     def gains(self, speed: float) -> NDArray[np.float64]:
         """(4,) q_i = (rho/2) U^2 (S C_La)_i (N per unit f(alpha))."""
@@ -163,8 +189,7 @@ class FinAuthority:
     pitch_angles: tuple[float, ...]  # alpha giving +pitch_max
 
 
-def _max_with_zero(c: NDArray[np.float64], d: NDArray[np.float64],
-                   F: float) -> tuple[float, NDArray[np.float64]]:
+def _max_with_zero(c: NDArray[np.float64], d: NDArray[np.float64], F: float) -> tuple[float, NDArray[np.float64]]:
     """max c.f subject to d.f = 0, |f_i| <= F (a 4-variable LP), by its vertices: at a
     vertex at least three f_i are at a bound and the fourth solves d.f = 0."""
     best, arg = -math.inf, np.zeros(4)
@@ -209,8 +234,12 @@ def fin_authority(params: FinLiftParams, speed: float, angle_max: float) -> FinA
     rp, _ = _max_with_zero(c, d, F)
     pp, _ = _max_with_zero(d, c, F)
     return FinAuthority(
-        speed=float(speed), angle_max=float(angle_max),
-        roll_max=float(np.abs(c).sum() * F), pitch_max=float(np.abs(d).sum() * F),
-        roll_max_pure=rp, pitch_max_pure=pp,
+        speed=float(speed),
+        angle_max=float(angle_max),
+        roll_max=float(np.abs(c).sum() * F),
+        pitch_max=float(np.abs(d).sum() * F),
+        roll_max_pure=rp,
+        pitch_max_pure=pp,
         roll_angles=tuple(float(a) for a in f_inv(fr)),
-        pitch_angles=tuple(float(a) for a in f_inv(fp)))
+        pitch_angles=tuple(float(a) for a in f_inv(fp)),
+    )

@@ -37,6 +37,7 @@ surfaces, C_La = 1.8 pi AR / (1.8 + sqrt(AR^2 + 4)), AR = e^2 / S. The sign assu
 shaft lies forward of mid-chord (as on zero-speed fins), so a positive angle and a positive
 rate push the fin the same way; ``shaft_forward=False`` flips it.
 """
+
 from __future__ import annotations
 
 import math
@@ -67,7 +68,11 @@ CA_RECT_PLATE_RATIO_2 = 0.757  # (-) on reference volume (pi/4) * short_side^2 *
 
 
 def flat_plate_added_inertia(
-    chord: float, span: float, shaft_offset: float, rho: float, k_added: float,
+    chord: float,
+    span: float,
+    shaft_offset: float,
+    rho: float,
+    k_added: float,
 ) -> tuple[float, float]:
     """Added moment of inertia J (kg m^2) about the shaft and the lever arm d (m) of the
     added-mass force, from 2-D flat-plate theory with the 3-D factor ``k_added``.
@@ -76,7 +81,7 @@ def flat_plate_added_inertia(
     e = span, c = shaft_offset. d is infinite (returned as inf) when c = 0.
     """
     a = 0.5 * chord
-    j = k_added * rho * math.pi * span * (a * a * shaft_offset ** 2 + a ** 4 / 8.0)
+    j = k_added * rho * math.pi * span * (a * a * shaft_offset**2 + a**4 / 8.0)
     d = shaft_offset + a * a / (8.0 * shaft_offset) if shaft_offset > 0.0 else math.inf
     return j, d
 
@@ -84,7 +89,7 @@ def flat_plate_added_inertia(
 def whicker_fehlner_lift_slope(aspect_ratio: float) -> float:
     """Lift-curve slope (1/rad) of a low-aspect-ratio all-movable surface, zero sweep:
     1.8 pi AR / (1.8 + sqrt(AR^2 + 4)) (Whicker & Fehlner 1958)."""
-    return 1.8 * math.pi * aspect_ratio / (1.8 + math.sqrt(aspect_ratio ** 2 + 4.0))
+    return 1.8 * math.pi * aspect_ratio / (1.8 + math.sqrt(aspect_ratio**2 + 4.0))
 
 
 @dataclass(frozen=True)
@@ -107,22 +112,22 @@ class FinParams:
     L_f: float = 2.0  # pitching righting arm (m), Table I
     J: float | None = None  # added moment of inertia about the shaft (kg m^2); None: derive
     d: float | None = None  # shaft to added-mass force distance (m); None: derive
-    steady_lift: bool = param(False, doc='add each fin\'s steady lift (rho/2) U^2 S C_L(alpha) at '
-                              'speed (reading 14) to the seed\'s flapping terms',
-                              source='seed: off (its fins are zero-speed flapping plates); the '
-                                     'realistic preset turns it on (reading 14)')
+    steady_lift: bool = param(
+        False,
+        doc="add each fin's steady lift (rho/2) U^2 S C_L(alpha) at speed (reading 14) to the seed's flapping terms",
+        source='seed: off (its fins are zero-speed flapping plates); the realistic preset turns it on (reading 14)',
+    )
     lift_slope: float | None = None  # C_L slope (1/rad); None: Whicker & Fehlner 1958
     shaft_forward: bool = True  # shaft forward of mid-chord: lift sign of a positive angle
 
     def __post_init__(self) -> None:
-        j, d = flat_plate_added_inertia(self.chord, self.span, self.shaft_offset, self.rho,
-                                        self.k_added)
+        j, d = flat_plate_added_inertia(self.chord, self.span, self.shaft_offset, self.rho, self.k_added)
         if self.J is None:
             object.__setattr__(self, 'J', j)
         if self.d is None:
             object.__setattr__(self, 'd', d)
         if self.lift_slope is None:
-            ar = self.span ** 2 / (self.chord * self.span) if self.chord > 0 else 0.0
+            ar = self.span**2 / (self.chord * self.span) if self.chord > 0 else 0.0
             object.__setattr__(self, 'lift_slope', whicker_fehlner_lift_slope(ar))
 
     # --- [15], [16] ---
@@ -130,8 +135,7 @@ class FinParams:
     def a1(self) -> float:
         """a1 = (e rho/3)(Cd + 3k)(3 a^2 c + c^3) [15], N/(rad/s)^2 (= kg m)."""
         a, c = 0.5 * self.chord, self.shaft_offset
-        return (self.span * self.rho / 3.0) * (self.Cd + 3.0 * self.k_added) * (
-            3.0 * a * a * c + c ** 3)
+        return (self.span * self.rho / 3.0) * (self.Cd + 3.0 * self.k_added) * (3.0 * a * a * c + c**3)
 
     @property
     def a2(self) -> float:
@@ -168,8 +172,7 @@ class FinParams:
         """Check every field; raise ``PlantParamError`` (one line) on the first bad one."""
         check_range('FinParams.chord', self.chord, 0.0, low_open=True, unit='m')
         check_range('FinParams.span', self.span, 0.0, low_open=True, unit='m')
-        check_range('FinParams.shaft_offset', self.shaft_offset, 0.0, 0.5 * self.chord,
-                    low_open=True, unit='m')
+        check_range('FinParams.shaft_offset', self.shaft_offset, 0.0, 0.5 * self.chord, low_open=True, unit='m')
         check_range('FinParams.rho', self.rho, 0.0, low_open=True, unit='kg/m^3')
         check_range('FinParams.Cd', self.Cd, 0.0, 3.0)
         check_range('FinParams.k_added', self.k_added, 0.0, 2.0)

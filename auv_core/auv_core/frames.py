@@ -18,6 +18,7 @@
 Every function takes and returns numpy arrays with the shapes in its docstring; the
 vector functions also accept a stack of shape (..., 3) or (..., 6).
 """
+
 from __future__ import annotations
 
 import math
@@ -145,11 +146,13 @@ def rotation_zyx(phi: float, theta: float, psi: float) -> NDArray[np.float64]:
     cph, sph = math.cos(phi), math.sin(phi)
     cth, sth = math.cos(theta), math.sin(theta)
     cps, sps = math.cos(psi), math.sin(psi)
-    return np.array([
-        [cps * cth, -sps * cph + cps * sth * sph, sps * sph + cps * cph * sth],
-        [sps * cth, cps * cph + sph * sth * sps, -cps * sph + sth * sps * cph],
-        [-sth, cth * sph, cth * cph],
-    ])
+    return np.array(
+        [
+            [cps * cth, -sps * cph + cps * sth * sph, sps * sph + cps * cph * sth],
+            [sps * cth, cps * cph + sph * sth * sps, -cps * sph + sth * sps * cph],
+            [-sth, cth * sph, cth * cph],
+        ]
+    )
 
 
 def quaternion_from_euler(phi: float, theta: float, psi: float) -> tuple[float, float, float, float]:
@@ -197,11 +200,13 @@ def quaternion_to_euler_zyx(q: ArrayLike) -> tuple[float, float, float]:
 def quaternion_to_matrix(q: ArrayLike) -> NDArray[np.float64]:
     """(3, 3) rotation matrix of quaternion (4,) [x, y, z, w] (normalised here)."""
     x, y, z, w = np.asarray(q, dtype=float) / np.linalg.norm(q)
-    return np.array([
-        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
-    ])
+    return np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+            [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+            [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+        ]
+    )
 
 
 def euler_ned_to_enu(phi: float, theta: float, psi: float) -> tuple[float, float, float]:
@@ -275,4 +280,3 @@ def roll_pitch_via_rep103(phi: float, theta: float, psi: float) -> tuple[float, 
     roll = math.atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
     s = 2.0 * (w * y - z * x)
     return roll, -math.asin(max(-1.0, min(1.0, s)))  # euler_enu_to_ned
-

@@ -12,6 +12,7 @@
 ``njit`` is numba's, with ``cache=True`` and ``fastmath`` off (IEEE semantics: the NaN
 checks of the cores and the bit-identity of the per-step and fused paths rely on it).
 """
+
 from __future__ import annotations
 
 import os

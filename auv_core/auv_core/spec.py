@@ -20,6 +20,7 @@ the same one line: ``<name> = <value>: allowed <range> (<unit>)``.
 
 Pure Python: no rclpy, no numpy (the cores import it).
 """
+
 from __future__ import annotations
 
 import dataclasses
@@ -33,8 +34,24 @@ from typing import Any
 
 from auv_core.errors import CoreParamError
 
-__all__ = ['SpecError', 'Spec', 'param', 'derived', 'spec_of', 'specs', 'check_value', 'check_fields',
-           'parse_value', 'parse_enum', 'parse_field', 'default_of', 'field_kind', 'from_mapping', 'allowed_text', 'format_value']
+__all__ = [
+    'SpecError',
+    'Spec',
+    'param',
+    'derived',
+    'spec_of',
+    'specs',
+    'check_value',
+    'check_fields',
+    'parse_value',
+    'parse_enum',
+    'parse_field',
+    'default_of',
+    'field_kind',
+    'from_mapping',
+    'allowed_text',
+    'format_value',
+]
 
 _MISSING = dataclasses.MISSING
 
@@ -82,14 +99,32 @@ def _g(x: float) -> str:
     return f'{x:g}'
 
 
-def param(default: Any = _MISSING, *, default_factory: Any = _MISSING, unit: str = '',
-          low: float | None = None, high: float | None = None, low_open: bool = False,
-          high_open: bool = False, choices: Sequence[str] | None = None, doc: str = '',
-          source: str = '', optional: bool = False) -> Any:
+def param(
+    default: Any = _MISSING,
+    *,
+    default_factory: Any = _MISSING,
+    unit: str = '',
+    low: float | None = None,
+    high: float | None = None,
+    low_open: bool = False,
+    high_open: bool = False,
+    choices: Sequence[str] | None = None,
+    doc: str = '',
+    source: str = '',
+    optional: bool = False,
+) -> Any:
     """A dataclass field with its :class:`Spec` in the field's metadata."""
-    spec = Spec(unit=unit, low=low, high=high, low_open=low_open, high_open=high_open,
-                choices=tuple(choices) if choices is not None else None, doc=doc, source=source,
-                optional=optional)
+    spec = Spec(
+        unit=unit,
+        low=low,
+        high=high,
+        low_open=low_open,
+        high_open=high_open,
+        choices=tuple(choices) if choices is not None else None,
+        doc=doc,
+        source=source,
+        optional=optional,
+    )
     kwargs: dict[str, Any] = {'metadata': {'spec': spec}}
     if default_factory is not _MISSING:
         kwargs['default_factory'] = default_factory
@@ -176,8 +211,9 @@ def _fail(name: str, value: Any, spec: Spec, kind: type | None, error: type[Exce
     raise error(f'{name} = {format_value(value)}: allowed {allowed_text(name, spec, kind)}')
 
 
-def check_value(name: str, value: Any, spec: Spec, kind: type | None = float, *,
-                error: type[Exception] = SpecError) -> Any:
+def check_value(
+    name: str, value: Any, spec: Spec, kind: type | None = float, *, error: type[Exception] = SpecError
+) -> Any:
     """Return ``value`` if it is allowed by ``spec``; raise ``error`` with one line if not.
 
     ``kind`` is the field's type: ``float`` (any real number), ``int``, ``bool``, ``str``
@@ -204,8 +240,12 @@ def check_value(name: str, value: Any, spec: Spec, kind: type | None = float, *,
             _fail(name, value, spec, kind, error)
         return value
     if kind is float:
-        if (isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value)
-                or not spec.contains(value)):
+        if (
+            isinstance(value, bool)
+            or not isinstance(value, (int, float))
+            or not math.isfinite(value)
+            or not spec.contains(value)
+        ):
             _fail(name, value, spec, kind, error)
         return value
     return value  # other kinds (tuples, nested dataclasses) are checked by their owner
@@ -228,8 +268,7 @@ def field_kind(cls: type, name: str) -> Any:
     return kind
 
 
-def check_fields(obj: Any, *, error: type[Exception] = SpecError, prefix: str = '',
-                 skip: Sequence[str] = ()) -> None:
+def check_fields(obj: Any, *, error: type[Exception] = SpecError, prefix: str = '', skip: Sequence[str] = ()) -> None:
     """Check every field of dataclass instance ``obj`` that has a spec."""
     cls = type(obj)
     for name, spec in specs(cls).items():
@@ -238,12 +277,10 @@ def check_fields(obj: Any, *, error: type[Exception] = SpecError, prefix: str = 
         check_value(prefix + name, getattr(obj, name), spec, field_kind(cls, name), error=error)
 
 
-def parse_value(name: str, value: Any, spec: Spec, kind: Any, *,
-                error: type[Exception] = SpecError) -> Any:
+def parse_value(name: str, value: Any, spec: Spec, kind: Any, *, error: type[Exception] = SpecError) -> Any:
     """Convert a YAML / CLI value to the field's type (names to Enum members, '3' to 3 ...);
     the range is checked by :func:`check_value` afterwards."""
-    if value is None or (spec.optional and isinstance(value, str)
-                         and value.strip().lower() in ('none', 'null', '')):
+    if value is None or (spec.optional and isinstance(value, str) and value.strip().lower() in ('none', 'null', '')):
         if spec.optional:
             return None
         _fail(name, value, spec, kind, error)
@@ -300,8 +337,14 @@ def parse_field(cls: type, name: str, value: Any, *, error: type[Exception] = Sp
     return parse_value(name, value, spec_of(cls, name), field_kind(cls, name), error=error)
 
 
-def from_mapping(cls: type, values: Mapping[str, Any], *, error: type[Exception] = SpecError,
-                 what: str = 'parameter', extra: Mapping[str, Any] | None = None) -> Any:
+def from_mapping(
+    cls: type,
+    values: Mapping[str, Any],
+    *,
+    error: type[Exception] = SpecError,
+    what: str = 'parameter',
+    extra: Mapping[str, Any] | None = None,
+) -> Any:
     """Build ``cls`` from a mapping of field names (unknown keys are errors); the caller
     validates. Fields without a spec are passed through as they are."""
     known = {f.name for f in dataclasses.fields(cls)}

@@ -3,6 +3,7 @@
 Pure (no rclpy). Every node of the graph steps at ``Lockstep.control_rate_hz``; the plant
 integrates each control period in whole plant steps (``check_lockstep``).
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -20,11 +21,23 @@ class Lockstep:
     period ``ControllerParams.T`` derives from it.
     """
 
-    control_rate_hz: float = param(1000.0, unit='Hz', low=0.0, high=1000.0, low_open=True,
-                                   doc='lockstep and control rate 1/Tc', source='seed [49]: T = 1 ms')
-    duration_s: float = param(200.0, unit='s', low=0.0, high=1.0e6,
-                              doc='simulated time to run (the plant node: then exit; 0 = until stopped)',
-                              source='docs/model.md section 11: 200 s records')
+    control_rate_hz: float = param(
+        1000.0,
+        unit='Hz',
+        low=0.0,
+        high=1000.0,
+        low_open=True,
+        doc='lockstep and control rate 1/Tc',
+        source='seed [49]: T = 1 ms',
+    )
+    duration_s: float = param(
+        200.0,
+        unit='s',
+        low=0.0,
+        high=1.0e6,
+        doc='simulated time to run (the plant node: then exit; 0 = until stopped)',
+        source='docs/model.md section 11: 200 s records',
+    )
 
 
 def check_lockstep(control_rate_hz: float, plant_step_s: float) -> None:
@@ -33,4 +46,5 @@ def check_lockstep(control_rate_hz: float, plant_step_s: float) -> None:
     if ratio < 1.0 - 1e-9 or abs(ratio - round(ratio)) > 1e-9 * ratio:
         raise ValueError(
             f'control_rate_hz = {control_rate_hz:g}: allowed 1/(n plant_step_s), n = 1, 2, ... (Hz; '
-            f'plant_step_s = {plant_step_s:g} s: e.g. 1000, 500, 100 Hz)')
+            f'plant_step_s = {plant_step_s:g} s: e.g. 1000, 500, 100 Hz)'
+        )

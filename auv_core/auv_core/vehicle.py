@@ -10,6 +10,7 @@ Non-dimensional ("prime") coefficients are scaled by (rho/2) L^k: forces L^2 (ve
 L^3 (rate or linear acceleration), L^4 (angular acceleration); moments one power more.
 The reference speed is the surge speed u = U0 [1].
 """
+
 from __future__ import annotations
 
 import math
@@ -51,8 +52,13 @@ def check_range(
         low, high: the bounds; ``low_open``/``high_open`` exclude them.
         unit: unit shown after the range in the message.
     """
-    spec = Spec(unit=unit, low=None if low == -math.inf else low, high=None if high == math.inf else high,
-                low_open=low_open, high_open=high_open)
+    spec = Spec(
+        unit=unit,
+        low=None if low == -math.inf else low,
+        high=None if high == math.inf else high,
+        low_open=low_open,
+        high_open=high_open,
+    )
     check_value(name, value, spec, float, error=error)
 
 
@@ -91,13 +97,19 @@ def check_lockstep(control_rate_hz: float, plant_step_s: float) -> None:
 class InitialCondition:
     """Where the vehicle starts: depth of the hull axis and attitude at t = 0."""
 
-    depth_m: float = param(5.0, unit='m', low=0.0, high=1.0e4, low_open=True,
-                           doc='initial depth of the hull axis below the mean free surface h_B',
-                           source='seed section 6: 5 m and 10 m')
-    initial_roll_deg: float = param(0.0, unit='deg', low=-60.0, high=60.0,
-                                    doc='initial roll angle (FRD, starboard down +)')
-    initial_pitch_deg: float = param(0.0, unit='deg', low=-60.0, high=60.0,
-                                     doc='initial pitch angle (FRD, bow up +)')
+    depth_m: float = param(
+        5.0,
+        unit='m',
+        low=0.0,
+        high=1.0e4,
+        low_open=True,
+        doc='initial depth of the hull axis below the mean free surface h_B',
+        source='seed section 6: 5 m and 10 m',
+    )
+    initial_roll_deg: float = param(
+        0.0, unit='deg', low=-60.0, high=60.0, doc='initial roll angle (FRD, starboard down +)'
+    )
+    initial_pitch_deg: float = param(0.0, unit='deg', low=-60.0, high=60.0, doc='initial pitch angle (FRD, bow up +)')
 
     def validate(self) -> InitialCondition:
         """Check every field; raise ``CoreParamError`` (one line)."""
@@ -106,8 +118,7 @@ class InitialCondition:
 
     def eta0(self) -> list[float]:
         """(6,) initial pose [n, e, d, phi, theta, psi] (m, rad), NED."""
-        return [0.0, 0.0, self.depth_m, math.radians(self.initial_roll_deg),
-                math.radians(self.initial_pitch_deg), 0.0]
+        return [0.0, 0.0, self.depth_m, math.radians(self.initial_roll_deg), math.radians(self.initial_pitch_deg), 0.0]
 
 
 @dataclass(frozen=True)
@@ -137,8 +148,9 @@ class VehicleParams:
     Ixy: float = -13.58  # (kg m^2)
     Iyz: float = -13.58  # (kg m^2)
     Ixz: float = -13.58  # (kg m^2)
-    U0: float = param(1.832, unit='m/s', low=0.0, high=10.0, doc='surge speed U0 held constant [1]',
-                      source='nps-auv-ii.md: 6 ft/s')
+    U0: float = param(
+        1.832, unit='m/s', low=0.0, high=10.0, doc='surge speed U0 held constant [1]', source='nps-auv-ii.md: 6 ft/s'
+    )
 
     # --- sway Y (nps-auv-ii.md, "Sway Y"), non-dimensional ---
     Yvdot: float = -5.5e-2  # (rho/2) L^3
@@ -183,7 +195,7 @@ class VehicleParams:
 
     def q(self, k: int) -> float:
         """Dimensional scale (rho/2) L^k (units kg m^(k-3))."""
-        return 0.5 * self.rho * self.L ** k
+        return 0.5 * self.rho * self.L**k
 
     @property
     def roll_inertia(self) -> float:
@@ -205,11 +217,18 @@ class VehicleParams:
 
         Returns self, so ``VehicleParams(...).validate()`` can be chained.
         """
-        positive = {'L': 'm', 'rho': 'kg/m^3', 'g': 'm/s^2', 'W': 'N', 'B': 'N',
-                    'Ix': 'kg m^2', 'Iy': 'kg m^2', 'Iz': 'kg m^2'}
+        positive = {
+            'L': 'm',
+            'rho': 'kg/m^3',
+            'g': 'm/s^2',
+            'W': 'N',
+            'B': 'N',
+            'Ix': 'kg m^2',
+            'Iy': 'kg m^2',
+            'Iz': 'kg m^2',
+        }
         for name, unit in positive.items():
-            check_range(f'VehicleParams.{name}', getattr(self, name), 0.0, low_open=True,
-                        unit=unit)
+            check_range(f'VehicleParams.{name}', getattr(self, name), 0.0, low_open=True, unit=unit)
         check_fields(self, error=CoreParamError)  # U0
         for f in fields(self):
             if f.name not in positive and f.name != 'U0':
@@ -217,13 +236,14 @@ class VehicleParams:
         # The mass matrices of [2] and [3] must be positive definite (leading minors > 0).
         a, _ = self.lateral_matrices()
         c, _ = self.vertical_matrices()
-        det_a = (a[0][0] * (a[1][1] * a[2][2] - a[1][2] * a[2][1])
-                 - a[0][1] * (a[1][0] * a[2][2] - a[1][2] * a[2][0])
-                 + a[0][2] * (a[1][0] * a[2][1] - a[1][1] * a[2][0]))
+        det_a = (
+            a[0][0] * (a[1][1] * a[2][2] - a[1][2] * a[2][1])
+            - a[0][1] * (a[1][0] * a[2][2] - a[1][2] * a[2][0])
+            + a[0][2] * (a[1][0] * a[2][1] - a[1][1] * a[2][0])
+        )
         minors = (
             ('lateral mass matrix [2] a11', a[0][0]),
-            ('lateral mass matrix [2] minor a11*a22 - a12*a21',
-             a[0][0] * a[1][1] - a[0][1] * a[1][0]),
+            ('lateral mass matrix [2] minor a11*a22 - a12*a21', a[0][0] * a[1][1] - a[0][1] * a[1][0]),
             ('lateral mass matrix [2] determinant', det_a),
             ('vertical mass matrix [3] c11', c[0][0]),
             ('vertical mass matrix [3] determinant', c[0][0] * c[1][1] - c[0][1] * c[1][0]),
@@ -232,7 +252,8 @@ class VehicleParams:
             if not val > 0.0:
                 raise CoreParamError(
                     f'VehicleParams gives {what} = {val:g}; allowed range (0, inf) '
-                    '(mass matrix must be positive definite)')
+                    '(mass matrix must be positive definite)'
+                )
         return self
 
     def lateral_matrices(self) -> tuple[list[list[float]], list[list[float]]]:

@@ -7,6 +7,7 @@
 
 Bag errors are the bag library's own (:class:`auv_bag.BagError`).
 """
+
 from __future__ import annotations
 
 __all__ = ['RecorderError', 'LiveError']

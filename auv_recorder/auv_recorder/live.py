@@ -21,6 +21,7 @@ oldest when a client falls behind: a slow viewer never slows the caller down.
 Binds to ``127.0.0.1`` unless another host is asked for. Errors are :class:`LiveError`
 (one line, naming the value and what is allowed).
 """
+
 from __future__ import annotations
 
 import contextlib
@@ -37,8 +38,7 @@ from auv_recorder.errors import LiveError
 if TYPE_CHECKING:
     from foxglove.websocket import ServerListener
 
-__all__ = ['DEFAULT_HOST', 'DEFAULT_PORT', 'LiveError', 'LiveServer', 'check_live_options',
-           'check_port_free']
+__all__ = ['DEFAULT_HOST', 'DEFAULT_PORT', 'LiveError', 'LiveServer', 'check_live_options', 'check_port_free']
 
 DEFAULT_HOST = '127.0.0.1'  # loopback only unless asked otherwise
 DEFAULT_PORT = 8765  # Foxglove's default WebSocket port
@@ -62,8 +62,10 @@ def check_port_free(host: str, port: int) -> None:
     try:
         infos = socket.getaddrinfo(host, port, type=socket.SOCK_STREAM)
     except socket.gaierror as err:
-        raise LiveError(f'live host = {host!r} does not resolve ({err.strerror}); allowed: an address of '
-                        f'this machine, e.g. 127.0.0.1') from err
+        raise LiveError(
+            f'live host = {host!r} does not resolve ({err.strerror}); allowed: an address of '
+            f'this machine, e.g. 127.0.0.1'
+        ) from err
     family, kind, proto, _, addr = infos[0]
     with contextlib.closing(socket.socket(family, kind, proto)) as sock:
         # as the server's listener does: a port left in TIME_WAIT is free, a listening one is not
@@ -77,8 +79,10 @@ def check_port_free(host: str, port: int) -> None:
 
 def _bind_text(host: str, port: int, err: OSError) -> str:
     if err.errno == errno.EADDRINUSE:
-        return (f'live port {port} on {host} is in use; allowed: a free port (choose another --live-port, '
-                f'or stop what listens there)')
+        return (
+            f'live port {port} on {host} is in use; allowed: a free port (choose another --live-port, '
+            f'or stop what listens there)'
+        )
     if err.errno == errno.EADDRNOTAVAIL:
         return f'live host = {host!r} is not an address of this machine; allowed: e.g. 127.0.0.1'
     return f'cannot listen on {host}:{port} for the live view ({err.strerror or err})'
@@ -118,8 +122,15 @@ class LiveServer:
     caller's); the server's own threads only serve clients.
     """
 
-    def __init__(self, *, host: str = DEFAULT_HOST, port: int = DEFAULT_PORT, decimate: int = 1,
-                 name: str = 'auv_sil', backlog: int = 4096) -> None:
+    def __init__(
+        self,
+        *,
+        host: str = DEFAULT_HOST,
+        port: int = DEFAULT_PORT,
+        decimate: int = 1,
+        name: str = 'auv_sil',
+        backlog: int = 4096,
+    ) -> None:
         check_live_options(port, decimate, allow_any_port=True)
         if not isinstance(host, str) or not host:
             raise LiveError(f'live host = {host!r} is empty; allowed: an address of this machine, e.g. 127.0.0.1')
@@ -132,17 +143,24 @@ class LiveServer:
         self._context = foxglove.Context()  # own channels: never the SDK's global context
         self._subs = _Subscriptions()
         try:
-            self._server = foxglove.start_server(name=name, host=host, port=port, context=self._context,
-                                                 capabilities=[Capability.Time],
-                                                 # the SDK calls on_subscribe / on_unsubscribe only
-                                                 server_listener=cast('ServerListener', self._subs),
-                                                 message_backlog_size=backlog)
+            self._server = foxglove.start_server(
+                name=name,
+                host=host,
+                port=port,
+                context=self._context,
+                capabilities=[Capability.Time],
+                # the SDK calls on_subscribe / on_unsubscribe only
+                server_listener=cast('ServerListener', self._subs),
+                message_backlog_size=backlog,
+            )
         except RuntimeError as err:  # FoxgloveError: Failed to bind port: ... (os error N)
             text = str(err)
-            code = errno.EADDRINUSE if 'os error 98' in text else errno.EADDRNOTAVAIL if 'os error 99' in text \
-                else None
-            raise LiveError(_bind_text(host, port, OSError(code, text)) if code else
-                            f'cannot start the live view on {host}:{port}: {text}') from err
+            code = errno.EADDRINUSE if 'os error 98' in text else errno.EADDRNOTAVAIL if 'os error 99' in text else None
+            raise LiveError(
+                _bind_text(host, port, OSError(code, text))
+                if code
+                else f'cannot start the live view on {host}:{port}: {text}'
+            ) from err
         self.port = self._server.port
         self._channels: dict[str, Any] = {}  # topic -> the SDK's channel
         self._log: dict[str, Callable[..., Any]] = {}  # topic -> its bound log function
@@ -172,8 +190,7 @@ class LiveServer:
             raise LiveError(f'live topic {topic} is already advertised')
         data = definition.encode() if isinstance(definition, str) else bytes(definition)
         schema = self._foxglove.Schema(name=type_name, encoding=SCHEMA_ENCODING, data=data)
-        channel = self._foxglove.Channel(topic, schema=schema, message_encoding=MESSAGE_ENCODING,
-                                         context=self._context)
+        channel = self._foxglove.Channel(topic, schema=schema, message_encoding=MESSAGE_ENCODING, context=self._context)
         self._channels[topic] = channel
         # the SDK channel's own log() costs ~3 us more per message in Python wrapping (type
         # checks); the bytes path is this one call (measured on the 2-core machine)

@@ -15,6 +15,7 @@ recorder serves the same view (parameter ``live_port``).
 Parameters: ``port`` (8765; 0: any free port, named in the READY line), ``host``
 (127.0.0.1), ``decimate`` (1: every message), ``depth`` (100), ``topics``.
 """
+
 from __future__ import annotations
 
 import sys
@@ -41,13 +42,19 @@ class LiveNode:
     def __init__(self) -> None:
         node = Node('live')
         self.node = node
-        port = declare(node, 'port', DEFAULT_PORT, 'WebSocket port of the live view (0: any free port)',
-                       low=1, high=65535, optional_zero=True)
+        port = declare(
+            node,
+            'port',
+            DEFAULT_PORT,
+            'WebSocket port of the live view (0: any free port)',
+            low=1,
+            high=65535,
+            optional_zero=True,
+        )
         host = declare(node, 'host', DEFAULT_HOST, 'address the live view listens on (loopback by default)')
         decimate = declare(node, 'decimate', 1, 'serve every N-th message of each topic', low=1, high=MAX_DECIMATE)
         depth = declare(node, 'depth', 100, 'reader history (best effort, newest N)', low=1, high=100000)
-        entries = declare(node, 'topics', [f'{k}={v}' for k, v in TOPIC_TYPES.items()],
-                          'TOPIC=pkg/msg/Type to serve')
+        entries = declare(node, 'topics', [f'{k}={v}' for k, v in TOPIC_TYPES.items()], 'TOPIC=pkg/msg/Type to serve')
         self.topics: dict[str, str] = parse_topic_types(entries)
         classes = {t: message_class(ty) for t, ty in self.topics.items()}
         try:
@@ -59,8 +66,12 @@ class LiveNode:
         except BagError as err:
             self.server.close()
             raise ParamError(f'parameter topics: {err}') from err
-        qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth, reliability=ReliabilityPolicy.BEST_EFFORT,
-                         durability=DurabilityPolicy.VOLATILE)
+        qos = QoSProfile(
+            history=HistoryPolicy.KEEP_LAST,
+            depth=depth,
+            reliability=ReliabilityPolicy.BEST_EFFORT,
+            durability=DurabilityPolicy.VOLATILE,
+        )
         for topic in self.topics:
             node.create_subscription(classes[topic], topic, self._make_cb(topic), qos, raw=True)
         self.spinner = LeanSpinner(node)
@@ -76,6 +87,7 @@ class LiveNode:
                 self.bad[topic] = self.bad.get(topic, 0) + 1
                 return
             log(topic, data, t)
+
         return cb
 
     def run(self) -> int:

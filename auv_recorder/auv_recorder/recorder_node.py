@@ -26,6 +26,7 @@ from their publication sequence numbers (``auv_recorder.seq_ledger``). A killed 
 bag readable up to its last complete chunk (``auv_bag``). Run alone:
 ``tools/ros2run auv_sil recorder_node --ros-args -p output:=bags/manual``.
 """
+
 from __future__ import annotations
 
 import importlib
@@ -69,24 +70,48 @@ class RecorderNode:
         node = Node('recorder')
         self.node = node
         out = declare(node, 'output', '', 'bag directory to create (must not exist)')
-        entries = declare(node, 'topics', [f'{k}={v}' for k, v in TOPIC_TYPES.items()],
-                          'TOPIC=pkg/msg/Type to record')
-        self.drain_s = declare(node, 'drain_s', 0.3, 'after a stop signal, quiet time that ends the drain',
-                               unit='s', low=0.0, high=60.0)
+        entries = declare(node, 'topics', [f'{k}={v}' for k, v in TOPIC_TYPES.items()], 'TOPIC=pkg/msg/Type to record')
+        self.drain_s = declare(
+            node, 'drain_s', 0.3, 'after a stop signal, quiet time that ends the drain', unit='s', low=0.0, high=60.0
+        )
         self.batch_s = 1e-3 * declare(
-            node, 'batch_ms', 5.0, 'after a wake-up, wait this long and then take everything ready '
-            '(one wake-up per batch instead of one per message; 0: take at once)', unit='ms',
-            low=0.0, high=1000.0)
-        self.qos_mode = declare(node, 'qos', 'lockstep', 'lockstep: subscribe every topic at start, reliable '
-                                'keep-all (the SIL graph); adapt: subscribe each topic when its first publisher '
-                                'appears, with its reliability and durability (a vehicle, as ros2 bag record)',
-                                choices=['lockstep', 'adapt'])
+            node,
+            'batch_ms',
+            5.0,
+            'after a wake-up, wait this long and then take everything ready '
+            '(one wake-up per batch instead of one per message; 0: take at once)',
+            unit='ms',
+            low=0.0,
+            high=1000.0,
+        )
+        self.qos_mode = declare(
+            node,
+            'qos',
+            'lockstep',
+            'lockstep: subscribe every topic at start, reliable '
+            'keep-all (the SIL graph); adapt: subscribe each topic when its first publisher '
+            'appears, with its reliability and durability (a vehicle, as ros2 bag record)',
+            choices=['lockstep', 'adapt'],
+        )
         self.clock = StampClock(node, declare_clock_source(node))
-        live_port = declare(node, 'live_port', 0, 'serve the recorded topics to Foxglove on this WebSocket port '
-                            '(0: no live view)', low=1, high=65535, optional_zero=True)
+        live_port = declare(
+            node,
+            'live_port',
+            0,
+            'serve the recorded topics to Foxglove on this WebSocket port (0: no live view)',
+            low=1,
+            high=65535,
+            optional_zero=True,
+        )
         live_host = declare(node, 'live_host', DEFAULT_HOST, 'address the live view listens on (loopback by default)')
-        live_decimate = declare(node, 'live_decimate', 1, 'live view: serve every N-th message of each topic '
-                                '(the bag keeps all)', low=1, high=MAX_DECIMATE)
+        live_decimate = declare(
+            node,
+            'live_decimate',
+            1,
+            'live view: serve every N-th message of each topic (the bag keeps all)',
+            low=1,
+            high=MAX_DECIMATE,
+        )
         if not out:
             raise ParamError('parameter output is empty; allowed: a path for the new bag directory')
         self.topics: dict[str, str] = parse_topic_types(entries)
@@ -139,7 +164,8 @@ class RecorderNode:
                 self._reported.add(topic)
                 self.node.get_logger().error(
                     f'{topic}: a publisher offers best effort, which this reliable reader (qos lockstep) '
-                    f'cannot match: its messages are not recorded; record a vehicle with qos:=adapt')
+                    f'cannot match: its messages are not recorded; record a vehicle with qos:=adapt'
+                )
 
     def _adopt(self) -> None:
         """``qos: adapt``: subscribe each waiting topic whose publishers have appeared, reliable
@@ -153,21 +179,28 @@ class RecorderNode:
             if types != {type_name}:
                 if topic not in self._reported:
                     self._reported.add(topic)
-                    self.node.get_logger().error(f'{topic} is published as {", ".join(sorted(types))}, not '
-                                                 f'{type_name}: not recorded (parameter topics)')
+                    self.node.get_logger().error(
+                        f'{topic} is published as {", ".join(sorted(types))}, not '
+                        f'{type_name}: not recorded (parameter topics)'
+                    )
                 continue
             offered = [i.qos_profile for i in infos]
             reliable = all(q.reliability == ReliabilityPolicy.RELIABLE for q in offered)
             latched = all(q.durability == DurabilityPolicy.TRANSIENT_LOCAL for q in offered)
-            qos = QoSProfile(history=HistoryPolicy.KEEP_ALL if reliable else HistoryPolicy.KEEP_LAST, depth=1000,
-                             reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
-                             durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE)
+            qos = QoSProfile(
+                history=HistoryPolicy.KEEP_ALL if reliable else HistoryPolicy.KEEP_LAST,
+                depth=1000,
+                reliability=ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT,
+                durability=DurabilityPolicy.TRANSIENT_LOCAL if latched else DurabilityPolicy.VOLATILE,
+            )
             self.writer.add_topic(topic, type_name, [QosProfile.from_rclpy(q) for q in offered])
             self.node.create_subscription(self.classes[topic], topic, self._make_cb(topic), qos, raw=True)
             del self.waiting[topic]
             added = True
-            self.node.get_logger().info(f'recording {topic} ({"reliable" if reliable else "best effort"}, '
-                                        f'as its {len(infos)} publisher(s) offer)')
+            self.node.get_logger().info(
+                f'recording {topic} ({"reliable" if reliable else "best effort"}, '
+                f'as its {len(infos)} publisher(s) offer)'
+            )
         if added:
             self.spinner.refresh()
 
@@ -198,6 +231,7 @@ class RecorderNode:
                 self.writer.add_topic(topic, type_name, self._lockstep_qos)
                 self.node.get_logger().info(f'recording {topic} (its first message has arrived)')
             cb(data, info)
+
         return first_cb
 
     def housekeeping(self) -> None:
@@ -263,8 +297,11 @@ class RecorderNode:
         for topic in missing:
             self.node.get_logger().error(self.ledger.describe(topic, count_before_first=before))
         counts = ','.join(f'{t}:{n}' for t, n in written.items())
-        print(f'CLOSED recorder messages={total} last_stamp_s={self.last_ns * 1e-9:.3f} '
-              f'missing={sum(missing.values())} counts={counts}', flush=True)
+        print(
+            f'CLOSED recorder messages={total} last_stamp_s={self.last_ns * 1e-9:.3f} '
+            f'missing={sum(missing.values())} counts={counts}',
+            flush=True,
+        )
 
 
 def main(args: list[str] | None = None) -> int:

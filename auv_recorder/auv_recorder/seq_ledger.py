@@ -9,6 +9,7 @@ Samples published after the last one it took cannot be seen this way.
 
 Plain Python, no rclpy: ``tests/unit/test_seq_ledger.py`` checks it on synthetic sequences.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -76,8 +77,10 @@ class SequenceLedger:
         e = self.topics[topic]
         parts = []
         if e.missing_in_span:
-            parts.append(f'{e.missing_in_span} between samples #{e.first} and #{e.last} of its writer '
-                         f'(the first one missing: #{e.first_gap})')
+            parts.append(
+                f'{e.missing_in_span} between samples #{e.first} and #{e.last} of its writer '
+                f'(the first one missing: #{e.first_gap})'
+            )
         if count_before_first and e.missing_before:
             parts.append(f'{e.missing_before} before the first one taken (#{e.first})')
         return f'{topic}: published samples not in the bag: ' + '; '.join(parts)
