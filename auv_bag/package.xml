@@ -22,6 +22,9 @@
   <exec_depend>rosgraph_msgs</exec_depend>
   <exec_depend>sensor_msgs</exec_depend>
 
+  <!-- Optional, not declared: pandas (rosdep key python3-pandas), imported only inside Series.to_pandas and RunData.to_pandas (auv_bag/series.py),
+       on lines marked "# optional dependency"; pinned in tools/requirements.txt. -->
+
   <export>
     <build_type>ament_python</build_type>
   </export>

@@ -26,6 +26,9 @@
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-dask-distributed-pip</exec_depend>
 
+  <!-- Optional, not declared: pandas (rosdep key python3-pandas), imported only inside the to_pandas() methods of the engine record, the results and the sweep tables,
+       on lines marked "# optional dependency"; pinned in tools/requirements.txt. -->
+
   <export>
     <build_type>ament_python</build_type>
   </export>

@@ -95,8 +95,8 @@ class RunRecord:
         the name (radians, not degrees): ``phi_rad``, ``theta_rad`` (FRD),
         ``wave_roll_moment_N_m``, ``wave_pitch_moment_N_m``, per fin i = 1..4
         ``fin<i>_angle_rad``, ``fin<i>_rate_rad_s``, ``fin<i>_rate_cmd_rad_s``, and the body
-        velocity ``u_m_s``, ``v_m_s``, ``w_m_s``, ``p_rad_s``, ``q_rad_s``, ``r_rad_s``. The
-        values are the arrays' own (float64, not copied through any conversion).
+        velocity ``u_m_s``, ``v_m_s``, ``w_m_s``, ``p_rad_s``, ``q_rad_s``, ``r_rad_s`` (FRD,
+        relative to the water). Every column holds exactly the array's float64 values.
 
         pandas is an optional dependency of the bench: imported here only.
         """
