@@ -157,6 +157,9 @@ def sweep(spec: SweepSpec | Plan | Mapping[str, Any] | str | pathlib.Path, out_d
         ``to_pandas()`` one row per run (variances in deg^2, efficiencies in %).
         Raises :class:`~auv_sil.sweeps.spec.SpecError` for a bad spec,
         :class:`~auv_sil.sweeps.sweep.SweepError` for an unreachable scheduler.
+
+    A LocalCluster's workers are new processes that import the calling script: in a script,
+    call ``sweep`` under ``if __name__ == "__main__":`` (as for ``multiprocessing``).
     """
     from auv_sil.sweeps.spec import Plan, SweepSpec, load_spec, parse_spec
     from auv_sil.sweeps.spec import plan as make_plan
