@@ -17,9 +17,9 @@ package            may import (first party)
 =================  =====================================================================
 
 Inside ``auv_sil`` the subpackages are layered too: ``sim`` (scenario, engine) imports
-no other subpackage; ``laws`` only ``sim``; ``analysis`` only ``sim`` and ``laws``;
-``graph`` and ``sweeps`` those and each other's nothing; ``cli`` anything, and nothing
-imports ``cli``.
+no other subpackage; ``analysis`` only ``sim``; ``bounds`` (the best achievable) ``sim``
+and ``analysis``; ``sweeps`` those; ``graph`` those and ``sweeps`` (the campaign compares its bags with the
+in-process experiment); ``cli`` anything, and nothing imports ``cli``.
 
 Third-party rules: ``rclpy`` (and the ROS message packages) never in a pure core (every
 module except the nodes and the I/O layer); ``dask``/``distributed`` only in
@@ -59,11 +59,11 @@ ALLOWED: dict[str, set[str]] = {
 #: ``auv_sil.errors`` and the public API ``auv_sil/__init__``, which anything may import).
 SIL_ALLOWED: dict[str, set[str]] = {
     'sim': set(),
-    'laws': {'sim'},
-    'analysis': {'sim', 'laws'},
-    'graph': {'sim', 'laws', 'analysis'},
-    'sweeps': {'sim', 'laws', 'analysis'},
-    'cli': {'sim', 'laws', 'analysis', 'graph', 'sweeps'},
+    'analysis': {'sim'},
+    'bounds': {'sim', 'analysis'},  # the best achievable: perfect-preview and causal bounds
+    'sweeps': {'sim', 'analysis', 'bounds'},
+    'graph': {'sim', 'analysis', 'bounds', 'sweeps'},  # the campaign's engine check runs the experiment
+    'cli': {'sim', 'analysis', 'bounds', 'graph', 'sweeps'},
 }
 
 #: Modules that talk to ROS (nodes and the I/O layer); everything else is a pure core.
@@ -157,6 +157,12 @@ def check(root: pathlib.Path) -> list[str]:
             rel = path.relative_to(src)
             where = f'{pkg}/{pkg}/{rel.as_posix()}'
             sub = _place(pkg, rel)
+            if sub is not None and sub not in SIL_ALLOWED:
+                problems.append(
+                    f'{where}: auv_sil.{sub} is not a declared layer of auv_sil '
+                    f'(tools/check_layers.py SIL_ALLOWED: {", ".join(SIL_ALLOWED)})'
+                )
+                continue
             for imp in imports_of(path.read_text(encoding='utf-8')):
                 top = imp.module.split('.')[0]
                 at = f'{where}:{imp.line}'
