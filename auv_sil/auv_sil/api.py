@@ -51,15 +51,18 @@ def _scenario(base: Scenario | None = None, **fields: Any) -> Scenario:
     return base.replace(**fields) if fields else base.validate()
 
 
-def simulate(scenario: Scenario | None = None, *, law: str | None = None, record: bool = True,
-             **fields: Any) -> RunResult:
+def simulate(scenario: Scenario | None = None, *, law: str | None = None,
+             law_params: Mapping[str, Any] | None = None, record: bool = True, **fields: Any) -> RunResult:
     """One run in-process (no DDS): :func:`auv_sil.sim.engine.run` of a scenario.
 
     Args:
         scenario: the run (default: the ``paper`` preset); ``fields`` go on top of it
             (``Scenario.replace``), e.g. ``duration_s=20.0, encounter_deg=135.0``.
-        law: the control law's name (the scenario field ``law``), e.g. ``"paper_smc"``;
-            None keeps the scenario's.
+        law: the control law: a registered name (the scenario field ``law``; the built-ins
+            ``"paper_smc"`` and ``"observer_smc"``, and every installed plug-in of the entry-point
+            group ``auv_stab.laws``: ``auv_controller.registry.names()``); None keeps the scenario's.
+        law_params: the law's own parameters that differ from its defaults, ``{name: value}``
+            (the scenario field ``law_params``, checked against the law's typed ``Params``).
         record: keep the time series (``RunResult.record``, one row per control step, and
             ``RunResult.to_pandas()``); False keeps only the statistics (faster, less memory).
 
@@ -74,6 +77,8 @@ def simulate(scenario: Scenario | None = None, *, law: str | None = None, record
 
     if law is not None:
         fields['law'] = law
+    if law_params is not None:
+        fields['law_params'] = dict(law_params)
     s = _scenario(scenario, **fields)
     return engine.run(s, record=record)
 

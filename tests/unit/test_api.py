@@ -84,6 +84,11 @@ def test_simulate_takes_a_scenario_fields_and_a_law():
     assert res.stats == engine.run(base.replace(encounter_deg=45.0)).stats
     with pytest.raises(auv_sil.SilError, match='no_such_field'):
         auv_sil.simulate(base, no_such_field=1.0)
+    # a law by name, with its own parameters nested (law_params), as the scenario takes them
+    obs = auv_sil.simulate(base, law='observer_smc', law_params={'observer_bandwidth': 3.0}, record=False)
+    ref = auv_sil.Scenario.from_mapping({**SHORT, 'law': 'observer_smc', 'law_params': {'observer_bandwidth': 3.0}})
+    assert obs.scenario == ref and obs.scenario.law_params_dict() == {'observer_bandwidth': 3.0}
+    assert obs.stats == engine.run(ref).stats
     with pytest.raises(NoRecordError, match='record=False'):
         res.to_pandas()
 
