@@ -18,10 +18,12 @@
 Every function takes and returns numpy arrays with the shapes in its docstring; the
 vector functions also accept a stack of shape (..., 3) or (..., 6).
 """
+
 from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from typing import cast
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
@@ -97,23 +99,23 @@ _BODY6 = np.array([1.0, -1.0, -1.0, 1.0, -1.0, -1.0])
 
 def frd_to_flu_twist(t: ArrayLike) -> NDArray[np.float64]:
     """Body twist (6,) [u v w p q r] FRD -> [vx vy vz wx wy wz] FLU (m/s, rad/s)."""
-    return _v6(t) * _BODY6
+    return cast(NDArray[np.float64], _v6(t) * _BODY6)
 
 
 def flu_to_frd_twist(t: ArrayLike) -> NDArray[np.float64]:
     """Body twist (6,) FLU -> FRD."""
-    return _v6(t) * _BODY6
+    return cast(NDArray[np.float64], _v6(t) * _BODY6)
 
 
 def frd_to_flu_wrench(w: ArrayLike) -> NDArray[np.float64]:
     """Body wrench (6,) [X Y Z K M N] FRD -> [fx fy fz tx ty tz] FLU (N, N m), moments
     about the same origin."""
-    return _v6(w) * _BODY6
+    return cast(NDArray[np.float64], _v6(w) * _BODY6)
 
 
 def flu_to_frd_wrench(w: ArrayLike) -> NDArray[np.float64]:
     """Body wrench (6,) FLU -> FRD."""
-    return _v6(w) * _BODY6
+    return cast(NDArray[np.float64], _v6(w) * _BODY6)
 
 
 # The same maps on plain floats, for the nodes' 1 kHz message edge (no array per call; the
@@ -144,11 +146,13 @@ def rotation_zyx(phi: float, theta: float, psi: float) -> NDArray[np.float64]:
     cph, sph = math.cos(phi), math.sin(phi)
     cth, sth = math.cos(theta), math.sin(theta)
     cps, sps = math.cos(psi), math.sin(psi)
-    return np.array([
-        [cps * cth, -sps * cph + cps * sth * sph, sps * sph + cps * cph * sth],
-        [sps * cth, cps * cph + sph * sth * sps, -cps * sph + sth * sps * cph],
-        [-sth, cth * sph, cth * cph],
-    ])
+    return np.array(
+        [
+            [cps * cth, -sps * cph + cps * sth * sph, sps * sph + cps * cph * sth],
+            [sps * cth, cps * cph + sph * sth * sps, -cps * sph + sth * sps * cph],
+            [-sth, cth * sph, cth * cph],
+        ]
+    )
 
 
 def quaternion_from_euler(phi: float, theta: float, psi: float) -> tuple[float, float, float, float]:
@@ -189,18 +193,20 @@ def euler_zyx_to_quaternion(phi: float, theta: float, psi: float) -> NDArray[np.
 def quaternion_to_euler_zyx(q: ArrayLike) -> tuple[float, float, float]:
     """Quaternion (4,) [x, y, z, w] (normalised here) -> ZYX Euler (phi, theta, psi) (rad),
     phi, psi in [-pi, pi], theta in [-pi/2, pi/2] (Fossen 2011, eq. 2.65)."""
-    x, y, z, w = (float(c) for c in q)
+    x, y, z, w = (float(c) for c in np.asarray(q, dtype=float))
     return euler_from_quaternion(x, y, z, w)
 
 
 def quaternion_to_matrix(q: ArrayLike) -> NDArray[np.float64]:
     """(3, 3) rotation matrix of quaternion (4,) [x, y, z, w] (normalised here)."""
     x, y, z, w = np.asarray(q, dtype=float) / np.linalg.norm(q)
-    return np.array([
-        [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
-        [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
-        [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
-    ])
+    return np.array(
+        [
+            [1 - 2 * (y * y + z * z), 2 * (x * y - z * w), 2 * (x * z + y * w)],
+            [2 * (x * y + z * w), 1 - 2 * (x * x + z * z), 2 * (y * z - x * w)],
+            [2 * (x * z - y * w), 2 * (y * z + x * w), 1 - 2 * (x * x + y * y)],
+        ]
+    )
 
 
 def euler_ned_to_enu(phi: float, theta: float, psi: float) -> tuple[float, float, float]:
@@ -230,7 +236,7 @@ def quaternion_enu_from_euler_ned(phi: float, theta: float, psi: float) -> tuple
 def quaternion_enu_to_euler_ned(q: ArrayLike) -> tuple[float, float, float]:
     """REP-103 quaternion (4,) [x, y, z, w] of FLU in ENU -> NED/FRD ZYX Euler
     (phi, theta, psi) (rad)."""
-    x, y, z, w = map(float, q)
+    x, y, z, w = map(float, np.asarray(q, dtype=float))
     return euler_enu_to_ned(*euler_from_quaternion(x, y, z, w))
 
 
@@ -274,4 +280,3 @@ def roll_pitch_via_rep103(phi: float, theta: float, psi: float) -> tuple[float, 
     roll = math.atan2(2.0 * (w * x + y * z), 1.0 - 2.0 * (x * x + y * y))
     s = 2.0 * (w * y - z * x)
     return roll, -math.asin(max(-1.0, min(1.0, s)))  # euler_enu_to_ned
-

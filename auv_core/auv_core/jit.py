@@ -12,10 +12,12 @@
 ``njit`` is numba's, with ``cache=True`` and ``fastmath`` off (IEEE semantics: the NaN
 checks of the cores and the bit-identity of the per-step and fused paths rely on it).
 """
+
 from __future__ import annotations
 
 import os
 import sys
+from typing import Any
 
 __all__ = ['COMPILED', 'njit', 'reference_forced']
 
@@ -35,7 +37,7 @@ def reference_forced() -> bool:
 COMPILED = not reference_forced()
 
 
-def njit(*args, **kwargs):
+def njit(*args: Any, **kwargs: Any) -> Any:
     """``numba.njit`` with the project's defaults (cache on, no fastmath, no error model change)."""
     kwargs.setdefault('cache', True)
     kwargs.setdefault('fastmath', False)

@@ -37,7 +37,6 @@ inequality and cancels the disturbance (100 % in the linear model); with no stea
 """
 from __future__ import annotations
 
-import dataclasses
 import math
 import time
 from dataclasses import dataclass
@@ -203,7 +202,7 @@ def solve_preview(off: OffRun, roll: AxisModel, pitch: AxisModel, L: Array, limi
             xs.append(x.copy())
         sc = np.std(xs, axis=0) + np.max(np.abs(xs), axis=0)
         scales.append(np.where(sc > 0, sc, 1.0))
-    for (mdl, yd, w), nxi, sc in zip(blocks, nx, scales):
+    for (mdl, yd, w), _nxi, sc in zip(blocks, nx, scales):
         cs = mdl.C * sc
         cc = np.outer(cs, cs)
         wj = 2.0 * w * win.astype(float)
