@@ -19,12 +19,14 @@
   <!-- Interfaces whose types the recorder, report and replay name (the bag schemas are read from their .msg files). -->
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>nav_msgs</exec_depend>
-  <!-- Python libraries. python3-dask-distributed-pip is not in the ROS rosdep database: tools/rosdep.yaml defines it. -->
+  <!-- Python libraries. python3-dask-distributed-pip and python3-osqp-pip are not in the ROS rosdep database: tools/rosdep.yaml defines them. -->
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-dask-distributed-pip</exec_depend>
+  <!-- OSQP: the perfect-preview bound's QP (auv_sil.bounds); a pip-only key, tools/rosdep.yaml. -->
+  <exec_depend>python3-osqp-pip</exec_depend>
 
   <!-- Optional, not declared: pandas (rosdep key python3-pandas), imported only inside the to_pandas() methods of the engine record, the results and the sweep tables,
        on lines marked "# optional dependency"; pinned in tools/requirements.txt. -->

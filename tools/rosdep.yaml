@@ -32,3 +32,10 @@ python3-dask-distributed-pip:
   ubuntu:
     pip:
       packages: [dask, distributed]
+python3-osqp-pip:
+  debian:
+    pip:
+      packages: [osqp]
+  ubuntu:
+    pip:
+      packages: [osqp]

@@ -14,7 +14,6 @@ from __future__ import annotations
 
 from typing import Any
 
-from .controller import IntegratedController
 from .law import Input, Law, LawContext, LawOutput, Sample
 from .observer_smc import ObserverSmcController, ObserverSmcParams
 from .params import ControllerParams, Disturbance, ModelTerms
@@ -41,6 +40,8 @@ class PaperSmcLaw(Law):
 
     def __init__(self, params: ControllerParams, context: LawContext) -> None:
         super().__init__(params, context)
+        from .controller import IntegratedController  # numba: only when the law is built
+
         kw = {} if context.compiled is None else {'compiled': context.compiled}
         self.core = IntegratedController(params, context.vehicle, context.fins, **kw)
         self._coupled = params.model_terms is not ModelTerms.MEASURED

@@ -110,7 +110,9 @@ class ControllerNode:
                                       unit='deg/s'),
             'time_constant': declare_field(node, ActuatorParams, 'time_constant', name='actuator.time_constant_s')}
         try:
-            self.params = ControllerParams(T=1.0 / rate, **core).validate()
+            # the bench's own fields (mode, disturbance, model terms, T); the paper law's own
+            # constraints on them are checked with its parameters below (make_params)
+            self.params = ControllerParams(T=1.0 / rate, **core)
             mode = self.params.mode
             context = LawContext(T=self.params.T, mode=ControlMode.INTEGRATED if mode is ControlMode.OFF else mode,
                                  vehicle=VehicleParams(U0=speed), fins=FinParams(), actuator=ActuatorParams(**actuator))

@@ -86,7 +86,7 @@ def test_the_controller_runs_against_a_vehicle_driver_with_only_its_closure(ros_
     try:
         wait_for(lambda: peer.sub_cmd.get_publisher_count() >= 1 or ctrl.poll() is not None, 60.0,
                  spin=peer.spin, what='controller outputs matched')
-        assert ctrl.poll() is None, 'controller exited at start-up'
+        assert ctrl.poll() is None, 'controller exited at start-up: ' + ctrl.stderr.read()
         t_end = time.monotonic() + 2.0
         k = 0
         while time.monotonic() < t_end:
@@ -101,6 +101,6 @@ def test_the_controller_runs_against_a_vehicle_driver_with_only_its_closure(ros_
         res = finish(ctrl, 20.0)
         peer.close()
     assert 'Traceback' not in res.stderr and 'not in the controller' not in res.stderr, res.stderr
-    assert 'input fault' not in res.stderr, res.stderr  # no odometry asked for: the law reads none
+    assert '/auv/odom' not in res.stderr, res.stderr  # no odometry asked for: the law reads none
     cmds = np.array(list(peer.cmds.values()))
     assert len(cmds) >= 40 and np.all(np.isfinite(cmds)) and np.abs(cmds).max() > 0.0

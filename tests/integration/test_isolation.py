@@ -19,7 +19,7 @@ import pytest
 from rclpy.serialization import deserialize_message
 from rosgraph_msgs.msg import Clock
 
-from auv_sil import cli
+from auv_sil.cli import commands as cli
 from auv_bag import BagReader
 from auv_sil.graph.runner import graph_env
 from support.procs import children_of, environ_of

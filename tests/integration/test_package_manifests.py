@@ -26,8 +26,9 @@ _spec.loader.exec_module(cpm)
 PACKAGES = sorted(cpm.workspace_packages(ROOT))
 
 
-def test_the_workspace_has_its_six_packages() -> None:
-    assert PACKAGES == sorted(['auv_stab_msgs', 'auv_io', 'auv_waves', 'auv_plant', 'auv_controller', 'auv_sil'])
+def test_the_workspace_has_its_nine_packages() -> None:
+    assert PACKAGES == sorted(['auv_stab_msgs', 'auv_core', 'auv_bag', 'auv_io', 'auv_waves', 'auv_plant',
+                               'auv_controller', 'auv_recorder', 'auv_sil'])
 
 
 def test_every_package_xml_matches_the_imports_of_its_package() -> None:
@@ -136,12 +137,11 @@ def test_the_command_line_exits_nonzero_with_one_line_per_problem(ws: pathlib.Pa
 @pytest.mark.skipif(sys.prefix == sys.base_prefix, reason='needs the project venv (colcon, the ROS wheels)')
 def test_colcon_builds_what_auv_controller_needs_from_a_clean_base(tmp_path: pathlib.Path) -> None:
     """`colcon build --packages-up-to auv_controller` on a clean build/install base builds exactly the
-    packages auv_controller needs (the interface package with CMake, auv_io, auv_plant, and auv_waves:
-    the plant node builds the sea its DVL and depth sensor see).
+    packages auv_controller needs: the interface package with CMake, auv_core, auv_bag and auv_io, and
+    no plant, sea, recorder or simulator (a vehicle installs the controller alone).
 
     About 50 s of CPU, most of it the interface package's CMake build (70-90 s of wall time on the
-    shared 2-core machine at load 4-8). The same command for each of the six packages built
-    exactly its declared closure (auv_sil: all six)."""
+    shared 2-core machine at load 4-8)."""
     venv = pathlib.Path(sys.prefix)
     env = dict(os.environ, AMENT_PREFIX_PATH=str(venv), CMAKE_PREFIX_PATH=str(venv),
                PATH=f'{venv / "bin"}{os.pathsep}{os.environ.get("PATH", "")}')
@@ -154,4 +154,4 @@ def test_colcon_builds_what_auv_controller_needs_from_a_clean_base(tmp_path: pat
     res = subprocess.run(cmd, capture_output=True, text=True, env=env, timeout=300)
     assert res.returncode == 0, res.stdout[-3000:] + res.stderr[-3000:]
     built = sorted(p.name for p in (base / 'install').iterdir() if p.is_dir())
-    assert built == ['auv_controller', 'auv_io', 'auv_plant', 'auv_stab_msgs', 'auv_waves'], built
+    assert built == ['auv_bag', 'auv_controller', 'auv_core', 'auv_io', 'auv_stab_msgs'], built

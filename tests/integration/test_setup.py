@@ -18,7 +18,8 @@ import sys
 import pytest
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
-PACKAGES = ('auv_stab_msgs', 'auv_io', 'auv_waves', 'auv_plant', 'auv_controller', 'auv_sil')
+PACKAGES = ('auv_stab_msgs', 'auv_core', 'auv_bag', 'auv_io', 'auv_waves', 'auv_plant', 'auv_controller',
+            'auv_recorder', 'auv_sil')
 
 # The fake interpreter. As "python3" it answers setup.sh's version probe and creates venvs
 # (copying itself to <venv>/bin/python); as <venv>/bin/python it plays `-m pip install`
@@ -62,6 +63,9 @@ def sandbox(tmp_path: pathlib.Path) -> pathlib.Path:
         (repo / pkg).mkdir()
         (repo / pkg / 'package.xml').write_text('<package/>\n')
     (repo / 'ros2_ws').mkdir()
+    plugin = repo / 'examples' / 'pd_rate_law'
+    plugin.mkdir(parents=True)
+    shutil.copy(ROOT / 'examples' / 'pd_rate_law' / 'pyproject.toml', plugin / 'pyproject.toml')
     fake_bin = tmp_path / 'bin'
     fake_bin.mkdir()
     fake = fake_bin / 'python3'
@@ -208,12 +212,16 @@ def pins(path: pathlib.Path) -> dict[str, str]:
 
 def test_constraints_are_exactly_what_pip_installed_in_the_venv() -> None:
     """Every pin is a distribution pip installed (not an egg-info name inside a ROS wheel, not an
-    uninstalled plugin), and every distribution pip installed is pinned at its version."""
+    uninstalled plugin), and every distribution pip installed is pinned at its version. The
+    repository's own example law package (examples/pd_rate_law, installed editable by the set-up)
+    is the project's code, not a pin."""
     if sys.prefix == sys.base_prefix:
         pytest.skip('not running in the project venv')
     installed = {}
     for dist in importlib.metadata.distributions():
-        if (dist.read_text('INSTALLER') or '').strip() == 'pip' and _norm(dist.metadata['Name']) != 'pip':
+        editable = '"editable": true' in (dist.read_text('direct_url.json') or '').replace('":true', '": true')
+        if (dist.read_text('INSTALLER') or '').strip() == 'pip' and _norm(dist.metadata['Name']) != 'pip' \
+                and not editable:
             installed[_norm(dist.metadata['Name'])] = dist.version
     pinned = pins(ROOT / 'tools' / 'constraints.txt')
     assert sorted(set(pinned) - set(installed)) == [], 'pinned in constraints.txt but not installed by pip'

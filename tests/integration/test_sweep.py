@@ -418,7 +418,7 @@ def test_a_sweep_runs_an_installed_law_by_name_and_grids_over_its_law_params(cli
     p = plan(parse_spec(spec))
     res = run_sweep(p, tmp_path / 'o', client)
     assert res.failed == 0
-    rows = read_rows(tmp_path / 'o' / 'runs.csv')
+    rows = {r['run_id']: r for r in read_rows(tmp_path / 'o' / 'runs.csv')}
     assert len(rows) == 4 and {r['law'] for r in rows.values()} == {'pd_rate'}
     by = {}
     for run in p.runs:

@@ -4,7 +4,7 @@ Each row asserts: exit code 2, exactly one stderr line ``ERROR: ...`` that names
 parameter, the value and the allowed range, and no traceback.
 
 - Scenario fields and graph options (``sil run --set K=V``, ``--duration``, ...): every row
-  through ``auv_sil.cli.main`` in this process with process creation forbidden, so each row
+  through ``auv_sil.cli.commands`` in this process with process creation forbidden, so each row
   also proves that nothing was started and no folder was created (validation runs before
   any bag or process exists); a sample of rows again through a real ``sil run`` process.
 - Node parameters (``--ros-args -p K:=V``): every row a real node process, run a few at a

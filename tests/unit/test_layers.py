@@ -52,7 +52,7 @@ def _append(path: pathlib.Path, text: str) -> None:
     ('auv_bag/auv_bag/reader.py', 'import auv_sil.sim.engine\n', 'auv_bag imports auv_sil.sim.engine'),
     # the simulation layer importing the graph, and anything importing the CLI
     ('auv_sil/auv_sil/sim/engine.py', 'from auv_sil.graph import runner\n', 'auv_sil.sim imports auv_sil.graph'),
-    ('auv_sil/auv_sil/analysis/report.py', 'from auv_sil.cli.main import main\n', 'only auv_sil.cli imports it'),
+    ('auv_sil/auv_sil/analysis/report.py', 'from auv_sil.cli.commands import main\n', 'only auv_sil.cli imports it'),
     # dask outside the sweeps, matplotlib in the recorder
     ('auv_sil/auv_sil/sim/scenario.py', 'import dask\n', 'dask imported in auv_sil.sim'),
     ('auv_recorder/auv_recorder/live.py', 'import matplotlib\n', 'matplotlib imported in auv_recorder'),
@@ -120,11 +120,12 @@ def test_the_recorder_closure_holds_no_simulator_dask_or_matplotlib():
     assert not closure & (FORBIDDEN_IN_CONTROLLER_CLOSURE - {'python3-foxglove-sdk-pip'})
 
 
-def test_colcon_packages_up_to_the_controller():
-    """colcon itself resolves the same closure from the workspace (``--packages-up-to``)."""
-    res = subprocess.run([sys.executable, '-m', 'colcon', 'list', '--names-only', '--base-paths', str(ROOT / 'ros2_ws' / 'src'),
+def test_colcon_packages_up_to_the_controller(tmp_path):
+    """colcon itself resolves the same closure from the workspace (``--packages-up-to``);
+    tests/integration/test_package_manifests.py builds it."""
+    res = subprocess.run([sys.executable, '-m', 'colcon', '--log-base', str(tmp_path / 'log'), 'list', '--names-only', '--base-paths', str(ROOT / 'ros2_ws' / 'src'),
                           '--packages-up-to', 'auv_controller'], capture_output=True, text=True, timeout=120,
-                         cwd=ROOT)
+                         cwd=tmp_path)
     assert res.returncode == 0, res.stderr
     names = set(res.stdout.split())
     assert names == {'auv_controller', 'auv_core', 'auv_io', 'auv_bag', 'auv_stab_msgs'}, names

@@ -123,3 +123,26 @@ def test_the_example_law_commands_against_the_roll_rate():
     # the roll moment rate of the command opposes the roll rate; roll only: no pitch moment
     assert float(np.dot(c, out.omega_cmd)) < 0.0
     assert float(np.dot(d, out.omega_cmd)) == pytest.approx(0.0, abs=1e-12)
+
+
+def test_sil_experiment_and_sil_laws_take_an_installed_law_by_name(tmp_path, capsys):
+    """``--set law=pd_rate`` in ``sil experiment`` (in-process, the paper's 18-run grid) and the
+    law listing; a misspelt name is one ERROR line and exit 2."""
+    import csv
+
+    from auv_sil import cli
+
+    out = tmp_path / 'exp'
+    assert cli.main(['experiment', '--preset', 'realistic', '--set', 'law=pd_rate', '--set',
+                     'law_params.k_rate_roll=5', '--duration', '2', '--transient', '0.5', '--jobs', '1',
+                     '--out', str(out)]) == 0
+    rows = list(csv.DictReader((out / 'results.csv').open()))
+    assert len(rows) == 18 and {r['law'] for r in rows} == {'pd_rate'}
+    assert {r['law_params'] for r in rows} == {'{"k_rate_roll":5.0}'}
+    capsys.readouterr()
+    assert cli.main(['laws']) == 0
+    listing = capsys.readouterr().out
+    assert 'pd_rate: PD fin angles on the roll and pitch rates' in listing and 'k_rate_roll (s)' in listing
+    assert cli.main(['run', '--set', 'law=pd_ratee']) == 2
+    err = capsys.readouterr().err
+    assert err.startswith('ERROR: ') and err.count('\n') == 1 and 'pd_rate' in err

@@ -3,6 +3,6 @@ line and an exit code per failure). ``main.py`` holds the commands, ``sweep.py``
 ``sil sweep`` sub-commands."""
 from __future__ import annotations
 
-from auv_sil.cli.main import build_parser, main
+from auv_sil.cli.commands import build_parser, main
 
 __all__ = ['build_parser', 'main']

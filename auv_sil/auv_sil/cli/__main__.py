@@ -3,6 +3,6 @@ from __future__ import annotations
 
 import sys
 
-from auv_sil.cli.main import main
+from auv_sil.cli.commands import main
 
 sys.exit(main())

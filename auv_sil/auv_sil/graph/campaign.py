@@ -1,7 +1,7 @@
 """The paper's experiment through the node graph (``sil campaign``): one graph run per
 scenario, N at a time, each run's statistics from its bag, and the comparison of the tables
 with the in-process experiment's (``--check-engine``). The library never prints; the CLI
-(:mod:`auv_sil.cli.main`) does."""
+(:mod:`auv_sil.cli.commands`) does."""
 from __future__ import annotations
 
 import math
