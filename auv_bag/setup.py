@@ -1,4 +1,5 @@
 """Build script of the auv_bag ament_python package."""
+
 from setuptools import find_packages, setup
 
 package_name = 'auv_bag'
@@ -16,10 +17,12 @@ setup(
     zip_safe=False,
     maintainer='AUV stabilisation SIL team',
     maintainer_email='auv-stab-sil@example.com',
-    description="ROS-free rosbag2 (MCAP) bag library of the AUV stabilisation bench: writer, reader, recovery, metadata, CDR codecs and a bag's time series.",
+    description=(
+        'ROS-free rosbag2 (MCAP) bag library of the AUV stabilisation bench: writer, reader, '
+        "recovery, metadata, CDR codecs and a bag's time series."
+    ),
     license='Apache-2.0',
     entry_points={
-        'console_scripts': [
-        ],
+        'console_scripts': [],
     },
 )

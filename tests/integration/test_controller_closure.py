@@ -86,7 +86,7 @@ def test_the_controller_runs_against_a_vehicle_driver_with_only_its_closure(ros_
     try:
         wait_for(lambda: peer.sub_cmd.get_publisher_count() >= 1 or ctrl.poll() is not None, 60.0,
                  spin=peer.spin, what='controller outputs matched')
-        assert ctrl.poll() is None, 'controller exited at start-up'
+        assert ctrl.poll() is None, 'controller exited at start-up: ' + ctrl.stderr.read()
         t_end = time.monotonic() + 2.0
         k = 0
         while time.monotonic() < t_end:

@@ -19,7 +19,7 @@ import pytest
 from rclpy.serialization import deserialize_message
 from rosgraph_msgs.msg import Clock
 
-from auv_sil import cli
+from auv_sil.cli import commands as cli
 from auv_bag import BagReader
 from auv_sil.graph.runner import graph_env
 from support.procs import children_of, environ_of
@@ -103,7 +103,7 @@ def test_nodes_get_one_blas_thread_unless_the_user_chose(monkeypatch):
 @pytest.mark.parametrize('argv,network', [(['run'], False), (['run', '--network'], True),
                                           (['campaign'], False), (['campaign', '--network'], True)])
 def test_cli_network_flag_is_the_only_way_to_a_real_network(argv, network):
-    from auv_sil.cli.main import _graph_options  # (the commands live in auv_sil.cli.main since the re-cut)
+    from auv_sil.cli.commands import _graph_options  # (the commands live in auv_sil.cli.commands)
 
     args = cli.build_parser().parse_args(argv)
     assert _graph_options(args).network is network

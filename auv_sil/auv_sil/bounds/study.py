@@ -41,7 +41,7 @@ def main(argv: list[str] | None = None) -> int:
                 s = Scenario.from_mapping({'preset': a.preset, 'depth_m': h, 'encounter_deg': g, 'seed': seed,
                                            'duration_s': a.duration, 'transient_s': a.transient})
                 off = off_run(s)
-                cells = {}
+                cells: dict[str, str] = {}
                 if 'preview' in a.bounds:
                     r = preview_bound(s, PreviewParams(allocation=a.allocation), off=off,
                                       do_replay=a.allocation == 'shared')
