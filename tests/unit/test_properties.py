@@ -17,7 +17,6 @@ import io
 import math
 import os
 import pathlib
-import shutil
 import tempfile
 
 import pytest
@@ -29,7 +28,7 @@ from auv_bag import BagReader, BagWriter
 from auv_bag.errors import BagError
 from auv_io.errors import ParamError
 from auv_io.params import parse_counts, parse_topic_types
-from auv_sil.errors import PresetError, ReplayError, SilError
+from auv_sil.errors import PresetError, ReplayError
 from auv_sil.sim.scenario import Scenario, ScenarioError
 
 settings.register_profile('ci', derandomize=True, database=None, deadline=2000,
@@ -64,12 +63,13 @@ def test_scenario_from_any_mapping_is_a_valid_scenario_or_one_line(mapping):
     except ScenarioError as err:
         one_line(err)
         return
-    # a correct result: it validates, and reads back to itself from its own mapping
+    # a correct result: it validates, reads back to itself from its own mapping, and a float
+    # given for a numeric field is the field's value (never NaN or infinite)
     assert Scenario.from_mapping(s.to_mapping()) == s
+    got = s.to_mapping()
     for key, value in mapping.items():
-        if key in FIELDS and isinstance(value, float) and not isinstance(value, bool) and key != 'transient_s':
-            assert math.isfinite(value) and math.isclose(float(s.to_mapping()[key]), value, rel_tol=1e-12,
-                                                         abs_tol=1e-12) or isinstance(s.to_mapping()[key], str), key
+        if key in FIELDS and isinstance(value, float) and isinstance(got[key], float):
+            assert math.isfinite(value) and got[key] == value, (key, value, got[key])
 
 
 @settings(max_examples=60 * SCALE)
@@ -102,7 +102,8 @@ def _assert_cli_one_line(code: int, stdout: str, stderr: str) -> None:
     assert code in (0, 2), (code, stdout, stderr)
     if code == 2:
         lines = [ln for ln in stderr.splitlines() if ln.strip()]
-        assert lines and lines[-1].startswith(('ERROR: ', 'sil ')) or 'error:' in stderr, stderr
+        # our one ERROR line, or argparse's own usage error ("sil ...: error: ...")
+        assert lines and (lines[-1].startswith('ERROR: ') or ': error: ' in lines[-1]), stderr
         assert sum(1 for ln in lines if ln.startswith('ERROR: ')) <= 1, stderr
 
 
@@ -161,7 +162,7 @@ def test_a_preset_file_of_any_content_is_a_preset_or_one_line(text):
             one_line(err)
             return
         assert isinstance(p.overlay, dict) and 'preset' not in p.overlay
-        assert p.overlay == (yaml.safe_load(text) or {}).get('scenario') or {} or p.overlay == {}
+        assert p.overlay == (yaml.safe_load(text).get('scenario') or {})  # the file's overlay, as it is
 
 
 # ---------------------------------------------------------------------- sweep specs
