@@ -445,7 +445,9 @@ def test_signal_to_sil_run_leaves_no_child_and_a_finalised_bag(tmp_path, sig, ag
             cli.wait(timeout=10)
     assert cli.returncode == 130, err
     assert 'Traceback' not in err, err
-    assert [ln for ln in err.splitlines() if ln.strip()] == ['ERROR: interrupted'], err
+    # one line, saying where the partial bag is (issue 24, bug 8)
+    lines = [ln for ln in err.splitlines() if ln.strip()]
+    assert len(lines) == 1 and lines[0].startswith(f'ERROR: interrupted; the partial bag is {out / "sig"}'), err
     assert not [pid for pid in kids if alive(pid)], 'a node process outlived the runner'
     assert not processes_mentioning(str(out)), 'a process of the run is still alive'
     counts = _bag_counts_match_metadata(out / 'sig')
