@@ -16,10 +16,10 @@ __all__ = ['build_controller']
 def build_controller(params: ControllerParams, vehicle: VehicleParams, fins: FinParams,
                      actuator: ActuatorParams | None = None, *, observer: ObserverSmcParams | None = None,
                      compiled: bool | None = None) -> IntegratedController | ObserverSmcController:
-    """The core of ``params.law``: the paper's ``IntegratedController`` (``compiled`` as its
-    own default when None) or the wave-free ``ObserverSmcController`` (which needs the fin
-    actuator's limits and lag, ``actuator``)."""
-    if params.law is ControlLaw.OBSERVER_SMC:
-        return ObserverSmcController(params, vehicle, actuator or ActuatorParams(), observer)
+    """The core of ``params.law``: the paper's ``IntegratedController`` or the wave-free
+    ``ObserverSmcController`` (which needs the fin actuator's limits and lag, ``actuator``);
+    ``compiled`` as each one's own default when None."""
     kw = {} if compiled is None else {'compiled': compiled}
+    if params.law is ControlLaw.OBSERVER_SMC:
+        return ObserverSmcController(params, vehicle, actuator or ActuatorParams(), observer, **kw)
     return IntegratedController(params, vehicle, fins, **kw)

@@ -53,12 +53,16 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
+import numpy as np
+
+from auv_io.jit import COMPILED
 from auv_io.spec import check_fields, param
 from auv_plant.actuator import ActuatorParams
 from auv_plant.fin_lift import FinLiftParams
 from auv_plant.fins import FinParams
 from auv_plant.params import VehicleParams
 
+from . import observer_jit
 from .controller import ControllerOutput
 from .params import ControllerInputError, ControllerParamError, ControllerParams, ControlMode
 
@@ -227,11 +231,12 @@ class ObserverSmcController:
     surfaces; eps1, eps2 = the disturbance estimates D_hat (N m); M_roll_des, M_pitch_des =
     the allocated moments; saturated = the allocation clipped a demand)."""
 
-    compiled = False  # plain Python at the realistic vehicle's 100 Hz (docs/observer_smc.md)
-
     def __init__(self, params: ControllerParams, vehicle: VehicleParams, actuator: ActuatorParams,
                  law: ObserverSmcParams | None = None, lift: FinLiftParams | None = None,
-                 fins: FinParams | None = None) -> None:
+                 fins: FinParams | None = None, *, compiled: bool = COMPILED) -> None:
+        # compiled: ``step`` runs the kernel ``observer_jit.step`` (bit-identical to the
+        # plain-float path below, tests/unit/test_observer_jit.py); False: the reference
+        self.compiled = bool(compiled)
         self.params = params.validate()
         self.law = (law or ObserverSmcParams()).validate()
         self.vehicle = vehicle.validate()
@@ -271,6 +276,9 @@ class ObserverSmcController:
         pos, sign = fp.positions.tolist(), fp.mounting_sign.tolist()
         self.flap = [(pos[i][1] * sign[i] * fp.a1, pos[i][1] * sign[i] * fp.a2,
                       -pos[i][0] * sign[i] * fp.a1, -pos[i][0] * sign[i] * fp.a2) for i in range(4)]
+        if self.compiled:  # constants, state and output arrays of observer_jit.step
+            self.kernel_args = (np.zeros(observer_jit.N_STATE), observer_jit.pack_constants(self),
+                                np.zeros(observer_jit.N_OUT))
         self.reset()
 
     def reset(self) -> None:
@@ -279,6 +287,8 @@ class ObserverSmcController:
         self.ref = [0.0] * 4
         self.ref_rate = [0.0] * 4  # the rate commanded last period (the servo reference's ramp)
         self.alpha_des_prev = [0.0] * 4
+        if self.compiled:
+            self.kernel_args[0][:] = 0.0
 
     def _f(self, alpha: float) -> float:
         return math.sin(alpha) * math.cos(alpha) if self.lift.law == 'sincos' else alpha
@@ -293,6 +303,8 @@ class ObserverSmcController:
         wrench and the velocities are not read (the law has no wave knowledge)."""
         if alpha is None:
             raise ControllerInputError('alpha: the observer law needs the measured fin angles')
+        if self.compiled:
+            return self._step_compiled(phi, theta, p, q, r, alpha, omega)
         al = [float(x) for x in alpha]
         values = (phi, theta, p, q, *al)
         if not all(-math.inf < v < math.inf for v in values):
@@ -378,3 +390,16 @@ class ObserverSmcController:
         omegadot = tuple((c - w) / self.T for c, w in zip(cmd, om))
         return ControllerOutput(tuple(cmd), omegadot, s1, s2, d_k, d_m, k_alloc, m_alloc,  # type: ignore[arg-type]
                                 saturated, False, False)
+
+    def _step_compiled(self, phi, theta, p, q, r, alpha, omega) -> ControllerOutput:  # type: ignore[no-untyped-def]
+        """``step`` through ``observer_jit.step`` (same checks, same message)."""
+        a0, a1, a2, a3 = (float(x) for x in alpha)
+        w0, w1, w2, w3 = (0.0, 0.0, 0.0, 0.0) if omega is None else (float(x) for x in omega)
+        cs, kc, out = self.kernel_args
+        if observer_jit.step(cs, kc, out, float(phi), float(theta), float(p), float(q), float(r),
+                             a0, a1, a2, a3, w0, w1, w2, w3):
+            values = (phi, theta, p, q, a0, a1, a2, a3)
+            raise ControllerInputError(f'non-finite input (phi, theta, p, q, alpha) = {values!r}')
+        o = out.tolist()
+        return ControllerOutput((o[0], o[1], o[2], o[3]), (o[4], o[5], o[6], o[7]), o[8], o[9], o[10],
+                                o[11], o[12], o[13], o[14] != 0.0, False, False)

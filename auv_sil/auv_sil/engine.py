@@ -106,6 +106,7 @@ class RunResult:
 
 def _fusable(cores: Cores) -> bool:
     return (cores.plant.compiled and cores.waves.compiled and cores.controller.compiled
+            and isinstance(cores.controller, IntegratedController)
             and not cores.sensing.realistic and not cores.plant.params.actuator.stuck_fin)
 
 
