@@ -36,6 +36,7 @@ from auv_plant.sensing import Sensing
 from auv_waves.loads import HullWaveLoads
 from auv_waves.motion import BackwardDifference
 
+from auv_sil import engine_realistic
 from auv_sil.scenario import Scenario, core_params
 from auv_sil.stats import RunStats, run_stats
 
@@ -123,8 +124,10 @@ def run(s: Scenario, *, record: bool = False, fused: bool | None = None,
     s.validate()
     cores = build_cores(s, compiled=compiled)
     if fused is None:
-        fused = _fusable(cores)
+        fused = _fusable(cores) or engine_realistic.fusable(cores)
     if fused:
+        if cores.sensing.realistic:  # sensors and law compiled too (engine_realistic_jit)
+            return engine_realistic.run_fused(s, cores, record)
         return _run_fused(s, cores, record)
     plant, waves, controller, motion = cores.plant, cores.waves, cores.controller, cores.motion
     sense = cores.sensing.sense
