@@ -4,7 +4,8 @@ A short engine run, fused and per step, compiles every kernel the engine and the
 into numba's cache (``auv_io.jit``), so that no node compiles (tens of seconds) inside a
 lockstep start-up timeout; then the wave wrench's entry for array inputs
 (``loads_jit.wrench_packed_state``), which the nodes do not use but analysis code may.
-The realistic preset's per-step path (sensors, the compiled servo) is the per-step run's.
+The realistic preset's fused loop is the realistic run's; the wave-free law's kernel as the
+controller node calls it is the per-step observer run's.
 
 Usage: ``tools/with-env.sh python -m auv_sil.engine_warmup`` (exit 0, or a traceback).
 """
@@ -17,6 +18,7 @@ import numpy as np
 
 
 def main() -> int:
+    from auv_controller.params import ControlLaw
     from auv_sil import engine
     from auv_sil.presets import load
     from auv_sil.scenario import Scenario
@@ -26,7 +28,9 @@ def main() -> int:
     engine.run(s, fused=False)
     realistic = dataclasses.replace(Scenario.from_mapping(load('realistic').overlay), duration_s=0.02,
                                     transient_s=0.0)
-    engine.run(realistic)
+    engine.run(realistic)  # the realistic fused loop (engine_realistic_jit)
+    observer = dataclasses.replace(realistic, law=ControlLaw.OBSERVER_SMC)
+    engine.run(observer, fused=False)  # the wave-free law's kernel called from Python (the node's)
     cores = engine.build_cores(s)
     z = np.zeros(6)
     cores.waves.wrench(0.0, z, z, z)

@@ -1,0 +1,74 @@
+"""The engine's fused loop for realistic sensors (``auv_sil.engine_realistic_jit``) against
+the per-step path through the classes (``engine.run(fused=False)``, what the nodes call).
+
+Claims checked here:
+
+- on the realistic preset, with either law, every control mode, the paper law with coupled
+  model terms and the wave feedforward, a stuck fin, the servo's own rate as the encoder's
+  rate, a 1 kHz control rate, other seeds and encounter angles: the fused run's record
+  (roll, pitch, wave moments, fin angles and rates, commands, velocities) and statistics
+  equal the per-step run's bit for bit. The per-step run samples the IMU and the encoder
+  through ``Imu.sample`` / ``FinEncoder.report`` (plain floats), and its IMU draws its
+  normals one sample at a time, so this is also the closed-loop proof that the compiled
+  sensors and the up-front draws are the reference's; it samples the DVL and the depth
+  sensor too, which the fused loop leaves out (they feed no engine core);
+- ``engine.run`` takes the fused path by default exactly when every core is compiled and the
+  sensors are realistic; with the reference cores it steps the classes.
+"""
+from __future__ import annotations
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from auv_sil import engine, engine_realistic
+from auv_sil.scenario import Scenario
+
+CASES = {
+    'observer': {'law': 'observer_smc'},
+    'observer_off': {'law': 'observer_smc', 'mode': 'off'},
+    'observer_roll_only': {'law': 'observer_smc', 'mode': 'roll_only', 'encounter_deg': 45.0, 'seed': 4},
+    'observer_stuck_fin': {'law': 'observer_smc', 'stuck_fin': 2, 'depth_m': 10.0},
+    'observer_servo_rate': {'law': 'observer_smc', 'encoder_rate': 'servo', 'seed': 9},
+    'observer_1khz': {'law': 'observer_smc', 'control_rate_hz': 1000.0, 'duration_s': 2.0},
+    'paper': {},
+    'paper_coupled_feedforward': {'model_terms': 'paper', 'disturbance': 'feedforward', 'encounter_deg': 135.0},
+    'paper_roll_only_1khz': {'mode': 'roll_only', 'control_rate_hz': 1000.0, 'duration_s': 2.0},
+}
+
+
+def _scenario(over):
+    values = {'preset': 'realistic', 'duration_s': 8.0, 'transient_s': 1.0, 'encounter_deg': 90.0,
+              **over}
+    return Scenario.from_mapping(values)
+
+
+@pytest.mark.parametrize('name', list(CASES))
+def test_fused_realistic_run_equals_the_per_step_run_bit_for_bit(name):
+    s = _scenario(CASES[name])
+    assert engine_realistic.fusable(engine.build_cores(s))
+    fused = engine.run(s, record=True)
+    steps = engine.run(s, record=True, fused=False)
+    assert fused.steps == steps.steps == s.n_steps
+    for f in dataclasses.fields(fused.record):
+        a, b = getattr(fused.record, f.name), getattr(steps.record, f.name)
+        assert a.tobytes() == b.tobytes(), f.name
+    assert fused.stats == steps.stats
+    if 'off' not in name:
+        assert np.max(np.abs(fused.record.rate_cmd)) > 1e-3  # the law moved the fins
+
+
+def test_the_fused_path_is_the_default_only_with_compiled_cores():
+    s = _scenario({'law': 'observer_smc', 'duration_s': 2.0})
+    assert engine_realistic.fusable(engine.build_cores(s))
+    assert not engine_realistic.fusable(engine.build_cores(s, compiled=False))
+    assert not engine_realistic.fusable(engine.build_cores(Scenario(duration_s=2.0)))  # ideal sensors
+    ref = engine.run(s, compiled=False, record=True)  # steps the reference classes
+    fast = engine.run(s, record=True)
+    # the reference wave wrench (numpy) rounds differently (test_compiled_cores.py): the same
+    # run to far below the sensors' noise
+    assert np.max(np.abs(ref.record.phi - fast.record.phi)) < 1e-9
+    assert np.max(np.abs(ref.record.rate_cmd - fast.record.rate_cmd)) < 1e-6
+    with pytest.raises(ValueError, match='compiled'):
+        engine_realistic.run_fused(s, engine.build_cores(s, compiled=False), False)
