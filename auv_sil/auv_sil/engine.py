@@ -36,7 +36,7 @@ from auv_plant.sensing import Sensing
 from auv_waves.loads import HullWaveLoads
 from auv_waves.motion import BackwardDifference
 
-from auv_sil import engine_realistic
+from auv_sil import core_cache, engine_realistic
 from auv_sil.scenario import Scenario, core_params
 from auv_sil.stats import RunStats, run_stats
 
@@ -64,7 +64,7 @@ def build_cores(s: Scenario, *, compiled: bool | None = None) -> Cores:
     kw = {} if compiled is None else {'compiled': compiled}
     plant = Plant(p.plant, eta0=[0.0, 0.0, s.depth_m, math.radians(s.initial_roll_deg),
                                  math.radians(s.initial_pitch_deg), 0.0], **kw)
-    waves = HullWaveLoads(p.waves, s.control_period, **kw)
+    waves = core_cache.wave_loads(p.waves, s.control_period, **kw)  # built once per sea and thread
     controller = build_controller(p.controller, p.plant.vehicle, p.plant.fins, p.plant.actuator,
                                   observer=p.observer, **kw)
     # the sensed state from the same models, seed, tick and sea as the plant node's

@@ -72,3 +72,28 @@ def test_the_fused_path_is_the_default_only_with_compiled_cores():
     assert np.max(np.abs(ref.record.rate_cmd - fast.record.rate_cmd)) < 1e-6
     with pytest.raises(ValueError, match='compiled'):
         engine_realistic.run_fused(s, engine.build_cores(s, compiled=False), False)
+
+
+@pytest.mark.parametrize('preset', ['realistic', 'paper'])
+def test_reused_wave_loads_give_the_bits_of_new_ones(preset, monkeypatch):
+    """``core_cache``: the runs of one sea share one ``HullWaveLoads``; every run, fused or
+    per step, after other runs on the same object, equals a run on a newly built one."""
+    from auv_sil import core_cache
+
+    core_cache.clear()
+    base = {'preset': preset, 'duration_s': 3.0, 'transient_s': 1.0, 'law': 'observer_smc' if preset == 'realistic'
+            else 'paper_smc'}
+    runs = [Scenario.from_mapping({**base, 'mode': m}) for m in ('off', 'integrated', 'roll_only')]
+    assert engine.build_cores(runs[0]).waves is engine.build_cores(runs[1]).waves
+    other = Scenario.from_mapping({**base, 'seed': 2})
+    assert engine.build_cores(other).waves is not engine.build_cores(runs[0]).waves
+    shared = [engine.run(s, record=True, fused=fused) for s in runs for fused in (True, False)]
+    shared += [engine.run(runs[0], record=True)]  # the first again, after the others
+    monkeypatch.setenv('AUV_SIL_WAVE_CACHE', '0')
+    assert engine.build_cores(runs[0]).waves is not engine.build_cores(runs[0]).waves
+    fresh = [engine.run(s, record=True, fused=fused) for s in runs for fused in (True, False)]
+    fresh += [engine.run(runs[0], record=True)]
+    for a, b in zip(shared, fresh):
+        for f in dataclasses.fields(a.record):
+            assert getattr(a.record, f.name).tobytes() == getattr(b.record, f.name).tobytes(), f.name
+    core_cache.clear()
