@@ -31,7 +31,12 @@ Sections (``--only`` picks some; default all):
   its error against the brute-force integral of tests/unit/test_hull_loads.py;
 - ``sweep``: ``sil sweep`` on a LocalCluster of 1 and of 2 worker processes: throughput in
   simulated seconds per wall second per worker (the paper's grid x 2 seeds at 1 kHz) and the
-  scaling ratio, and the Dask overhead per task (tasks of one 1-step run each).
+  scaling ratio, and the Dask overhead per task (tasks of one 1-step run each);
+- ``realistic``: the realistic preset in-process, us per 1 ms plant step for each law: the
+  fused loop (the default), the classes stepped from Python, the law's reference, all
+  references (interleaved); the cost of building the cores;
+- ``sweep_realistic``: ``sil sweep`` of the realistic 10-seed grids (180 x 200 s) on the two
+  cores: wall time, each run's cost outside its loop and the scheduling per run.
 
 Usage: ``make bench`` (full, < 15 min on the 2-core machine), ``make bench BENCH_ARGS=--quick``
 (10 s graph runs, shortened experiment: a smoke test of a few minutes), or
@@ -66,7 +71,7 @@ sys.path.insert(0, str(HERE))
 import profile_split  # noqa: E402
 
 SECTIONS = ('dds', 'skeleton', 'graph', 'composed', 'intra', 'live', 'profile', 'engine', 'plant', 'experiment',
-            'waves', 'sweep')
+            'waves', 'sweep', 'realistic', 'sweep_realistic')
 ROLES = {'plant_node': 'plant', 'wave_node': 'waves', 'controller_node': 'controller',
          'recorder_node': 'recorder', 'wave_replay_node': 'waves', 'graph_container': 'graph'}
 CLK = os.sysconf('SC_CLK_TCK')
@@ -697,9 +702,9 @@ def bench_plant(repeats: int, quick: bool) -> dict:
     engine.run(dataclasses.replace(s, duration_s=0.1))
     real: dict = {'compiled': [], 'reference_plant': []}
     for _ in range(repeats):
-        real['compiled'].append(engine.run(s).wall_s * 200.0 / rec_s)
+        real['compiled'].append(engine.run(s, fused=False).wall_s * 200.0 / rec_s)
         with mock.patch.object(engine, 'Plant', functools.partial(Plant, compiled=False)):
-            real['reference_plant'].append(engine.run(s).wall_s * 200.0 / rec_s)
+            real['reference_plant'].append(engine.run(s, fused=False).wall_s * 200.0 / rec_s)
     out['realistic_engine'] = {'record_s': rec_s, 's_per_200s_record': {k: spread(v) for k, v in real.items()}}
     for name in cases:
         print(f'  plant {name}: compiled {median(wall[name + "_compiled"]):.1f} us, reference '
@@ -866,6 +871,136 @@ def bench_sweep(repeats: int, quick: bool, work: pathlib.Path) -> dict:
     return out
 
 
+def bench_realistic(repeats: int, quick: bool) -> dict:
+    """The realistic preset in-process (realistic sensors, servo plant, 100 Hz control), us
+    per 1 ms plant step, for each law: the fused loop (``engine_realistic_jit``, the engine's
+    default), the classes stepped from Python with their compiled kernels (``fused=False``:
+    the nodes' path), the same with the law's plain-float reference (for observer_smc: the
+    engine before issue 26), and every core's reference (``compiled=False``). The variants
+    are interleaved in each repeat (one sitting). Then the cost of building the cores, with
+    a new sea and with the sea of the previous run (``core_cache``)."""
+    import functools
+    from unittest import mock
+
+    from auv_controller.laws import build_controller
+    from auv_sil import core_cache, engine
+    from auv_sil.scenario import Scenario
+
+    rec_s = 5.0 if quick else 20.0
+    laws = ('observer_smc', 'paper_smc')
+    scen = {law: Scenario.from_mapping({'preset': 'realistic', 'law': law, 'duration_s': rec_s,
+                                        'transient_s': 0.0}) for law in laws}
+    short = {law: dataclasses.replace(s, duration_s=min(rec_s, 5.0)) for law, s in scen.items()}
+    n_sub = {law: round(s.control_period / s.plant_step_s) for law, s in scen.items()}
+    law_ref = functools.partial(build_controller, compiled=False)
+
+    def run(law: str, variant: str):
+        s = scen[law]
+        if variant == 'fused':
+            return engine.run(s)
+        if variant == 'per_step':
+            return engine.run(s, fused=False)
+        if variant == 'per_step_reference_law':
+            with mock.patch.object(engine, 'build_controller', law_ref):
+                return engine.run(s, fused=False)
+        return engine.run(short[law], compiled=False)  # 'reference': every core's reference
+
+    variants = {'observer_smc': ('fused', 'per_step', 'per_step_reference_law', 'reference'),
+                'paper_smc': ('fused', 'per_step', 'reference')}
+    for law in laws:  # compile / load the JIT cache first
+        for v in variants[law]:
+            engine.run(dataclasses.replace(short[law], duration_s=0.1), **(
+                {'fused': False} if v.startswith('per_step') else {'compiled': False} if v == 'reference' else {}))
+    wall: dict = {f'{law}_{v}': [] for law in laws for v in variants[law]}
+    cpu: dict = {k: [] for k in wall}
+    for i in range(repeats):
+        order = [(law, v) for law in laws for v in variants[law]]
+        if i % 2:
+            order.reverse()
+        for law, v in order:
+            c0 = time.process_time()
+            r = run(law, v)
+            plant_steps = r.steps * n_sub[law]
+            wall[f'{law}_{v}'].append(1e6 * r.wall_s / plant_steps)
+            cpu[f'{law}_{v}'].append(1e6 * (time.process_time() - c0) / plant_steps)  # incl. the build
+    build_new, build_reused = [], []
+    s = scen['observer_smc']
+    for _ in range(repeats + 2):
+        core_cache.clear()
+        t0 = time.perf_counter()
+        engine.build_cores(s)
+        build_new.append(1e3 * (time.perf_counter() - t0))
+        t0 = time.perf_counter()
+        engine.build_cores(s)
+        build_reused.append(1e3 * (time.perf_counter() - t0))
+    out: dict = {'record_s': rec_s, 'control_rate_hz': scen['observer_smc'].control_rate_hz,
+                 'plant_steps_per_control_step': n_sub['observer_smc'], 'target_us_per_plant_step': 5.0,
+                 'us_per_plant_step_wall': {k: spread(v) for k, v in wall.items()},
+                 'cpu_us_per_plant_step_incl_build': {k: spread(v) for k, v in cpu.items()},
+                 'build_cores_ms': {'new_sea': spread(build_new), 'reused_sea': spread(build_reused)}}
+    fo = median(wall['observer_smc_fused'])
+    out['s_per_200s_record_fused_observer_smc'] = round(fo * 2e5 * 1e-6, 3) if fo else None
+    out['speedup_over_before_observer_smc'] = round(median(wall['observer_smc_per_step_reference_law']) / fo, 1) if fo else None
+    for k in wall:
+        print(f'  realistic {k}: {median(wall[k]):.2f} us per plant step (wall)', flush=True)
+    return out
+
+
+def bench_sweep_realistic(quick: bool, work: pathlib.Path) -> dict:
+    """``sil sweep`` of the realistic 10-seed grids (180 runs x 200 s each; quick: 2 seeds x
+    20 s) on a LocalCluster of the 2 cores, as a user runs it (``python -m auv_sil.cli sweep
+    SPEC --out DIR --workers 2 --yes --no-plots``): the process wall time and the sweep's own;
+    from runs.csv, each run's time outside its loop (building the cores, the statistics,
+    the fin figures) and the scheduling, transfer and row writes per run, against a run."""
+    import yaml
+
+    from auv_sil.sweep import read_rows
+    specs = ('observer_grid_10seeds', 'realistic_grid_10seeds')
+    out: dict = {'target_wall_s': 120.0, 'target_outside_share': 0.05}
+    for name in specs[:1] if quick else specs:
+        spec_path = ROOT / 'auv_sil' / 'config' / 'sweeps' / f'{name}.yaml'
+        if quick:
+            data = yaml.safe_load(spec_path.read_text())
+            data['base'].update(duration_s=20.0, transient_s=5.0)
+            data['seeds'] = 2
+            spec_path = work / f'{name}-quick.yaml'
+            spec_path.write_text(yaml.safe_dump(data))
+        out_dir = work / f'sweep-{name}'
+        cmd = [sys.executable, '-m', 'auv_sil.cli', 'sweep', str(spec_path), '--out', str(out_dir), '--workers', '2',
+               '--yes', '--no-plots']
+        load0 = loadavg()
+        t0 = time.monotonic()
+        p = subprocess.run(cmd, capture_output=True, text=True, cwd=str(ROOT), timeout=3000)
+        wall = time.monotonic() - t0
+        res: dict = {'exit': p.returncode, 'process_wall_s': round(wall, 1), 'load_start': load0, 'load_end': loadavg()}
+        m = re.search(r'sweep: (\d+) runs in ([\d.]+) s wall', p.stdout)
+        if m:
+            res.update(runs=int(m.group(1)), sweep_wall_s=float(m.group(2)))
+        if p.returncode != 0:
+            res['stderr'] = p.stderr[-2000:]
+        rows = [r for r in read_rows(out_dir / 'runs.csv') if r.get('status') == 'ok'] if (out_dir / 'runs.csv').exists() else []
+        if rows and res.get('sweep_wall_s'):
+            data = yaml.safe_load(spec_path.read_text())
+            base = data['base']
+            rate = 100.0  # the realistic preset's control rate
+            steps = round(float(base['duration_s']) * rate)
+            run_wall = [float(r['wall_s']) for r in rows]
+            loop = [float(r['us_per_step']) * steps * 1e-6 for r in rows]
+            outside = [w - lp for w, lp in zip(run_wall, loop)]
+            sched = (res['sweep_wall_s'] * 2 - sum(run_wall)) / len(rows)
+            res.update(record_s=float(base['duration_s']), run_wall_s=spread(run_wall), loop_s=spread(loop),
+                       outside_loop_ms_per_run=spread([1e3 * x for x in outside]),
+                       outside_loop_ms_total=round(1e3 * sum(outside), 1),
+                       scheduling_ms_per_run=round(1e3 * sched, 1),
+                       outside_share_of_a_run=round((statistics.mean(outside) + sched) / median(run_wall), 4),
+                       us_per_plant_step=spread([float(r['us_per_step']) / 10.0 for r in rows]))
+        shutil.rmtree(out_dir, ignore_errors=True)
+        out[name] = res
+        print(f'  sweep {name}: {res.get("runs")} runs, {res.get("sweep_wall_s")} s (process {res["process_wall_s"]} s)',
+              flush=True)
+    return out
+
+
 def fmt(v, spec: str = '.2f') -> str:
     if v is None:
         return '-'
@@ -1015,6 +1150,28 @@ def table(res: dict) -> str:
                          f'{fmt(e["busy_share"], ".2f")}; {fmt(o, ".1f")}  [{fmt(o.get("min"), ".1f")} .. '
                          f'{fmt(o.get("max"), ".1f")}]'))
         rows.append(('sweep scaling, total throughput 2 workers / 1 worker', fmt(sw['scaling_2_over_1'], '.2f')))
+    rl = res.get('realistic')
+    if rl:
+        for key, v in rl['us_per_plant_step_wall'].items():
+            rows.append((f'realistic preset us per 1 ms plant step wall [min..max], {key} ({rl["record_s"]:g} s runs; '
+                         f'target <= {rl["target_us_per_plant_step"]:g})',
+                         f'{fmt(v, ".2f")}  [{fmt(v.get("min"), ".2f")} .. {fmt(v.get("max"), ".2f")}]'))
+        b = rl['build_cores_ms']
+        rows.append(('  build_cores ms: new sea / reused sea (core_cache)',
+                     f'{fmt(b["new_sea"], ".1f")} / {fmt(b["reused_sea"], ".1f")}'))
+    sr = res.get('sweep_realistic')
+    if sr:
+        for name, e in sr.items():
+            if not isinstance(e, dict):
+                continue
+            rows.append((f'sil sweep {name}, 2 workers: runs; sweep wall s / process wall s (target <= '
+                         f'{sr["target_wall_s"]:g} s)', f'{e.get("runs")}; {fmt(e.get("sweep_wall_s"), ".1f")} / '
+                         f'{fmt(e.get("process_wall_s"), ".1f")}'))
+            if 'outside_share_of_a_run' in e:
+                rows.append((f'  per run: wall s; outside the loop ms; scheduling ms; share of a {e["record_s"]:g} s run '
+                             f'(target <= {sr["target_outside_share"]:.0%})',
+                             f'{fmt(e["run_wall_s"], ".3f")}; {fmt(e["outside_loop_ms_per_run"], ".1f")}; '
+                             f'{fmt(e["scheduling_ms_per_run"], ".1f")}; {e["outside_share_of_a_run"]:.1%}'))
     width = max(len(a) for a, _ in rows) if rows else 0
     lines += [f'{a:<{width}}  {b}' for a, b in rows]
     return '\n'.join(lines)
@@ -1066,7 +1223,9 @@ def main(argv: list[str] | None = None) -> int:
              ('profile', lambda: bench_profile([1000.0, 100.0], {1000.0: 5.0 if quick else 10.0,
                                                                  100.0: 10.0 if quick else 30.0}, work)),
              ('experiment', lambda: bench_experiment(quick, work)),
-             ('sweep', lambda: bench_sweep(repeats, quick, work))]
+             ('sweep', lambda: bench_sweep(repeats, quick, work)),
+             ('realistic', lambda: bench_realistic(repeats + 2, quick)),
+             ('sweep_realistic', lambda: bench_sweep_realistic(quick, work))]
     try:
         for name, fn in steps:
             if name not in only:
