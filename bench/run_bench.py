@@ -960,11 +960,12 @@ def bench_sweep_realistic(quick: bool, work: pathlib.Path) -> dict:
     for name in specs[:1] if quick else specs:
         spec_path = ROOT / 'auv_sil' / 'config' / 'sweeps' / f'{name}.yaml'
         if quick:
-            data = yaml.safe_load(spec_path.read_text())
-            data['base'].update(duration_s=20.0, transient_s=5.0)
-            data['seeds'] = 2
+            text = spec_path.read_text()  # edited as text: a YAML dump would write the mode off as a bool
+            text = re.sub(r'duration_s: [\d.]+', 'duration_s: 20.0', text)
+            text = re.sub(r'transient_s: [\d.]+', 'transient_s: 5.0', text)
+            text = re.sub(r'^seeds: \d+', 'seeds: 2', text, flags=re.M)
             spec_path = work / f'{name}-quick.yaml'
-            spec_path.write_text(yaml.safe_dump(data))
+            spec_path.write_text(text)
         out_dir = work / f'sweep-{name}'
         cmd = [sys.executable, '-m', 'auv_sil.cli', 'sweep', str(spec_path), '--out', str(out_dir), '--workers', '2',
                '--yes', '--no-plots']
