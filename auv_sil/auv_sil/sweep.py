@@ -85,11 +85,12 @@ def _worker_name() -> str:
 
 
 def _one(run_id: str, s: Scenario) -> tuple[dict[str, Any], RunStats | None]:
-    from auv_sil import engine
+    from auv_sil import core_cache, engine
 
     t0 = time.perf_counter()
     try:
-        res = engine.run(s, record=True)
+        with core_cache.disk_cache():  # the seas of earlier sweeps (auv_sil/core_cache.py)
+            res = engine.run(s, record=True)
     except Exception as err:  # noqa: BLE001 - a failed run is a row, the sweep goes on
         reason = f'{type(err).__name__}: {err}'.replace('\n', ' ')[:500]
         return {'run_id': run_id, 'wall_s': time.perf_counter() - t0, 'status': 'failed',

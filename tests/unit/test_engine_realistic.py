@@ -97,3 +97,46 @@ def test_reused_wave_loads_give_the_bits_of_new_ones(preset, monkeypatch):
         for f in dataclasses.fields(a.record):
             assert getattr(a.record, f.name).tobytes() == getattr(b.record, f.name).tobytes(), f.name
     core_cache.clear()
+
+
+def test_wave_loads_from_the_disk_cache_give_the_bits_of_new_ones(tmp_path, monkeypatch):
+    """``core_cache.disk_cache``: the first run stores its sea, a later process (here: the
+    memory cache cleared) loads it instead of building it, and the run is the same to the
+    bit; a damaged file is rebuilt; other parameters make another file."""
+    from auv_sil import core_cache
+
+    monkeypatch.setenv('AUV_SIL_WAVE_CACHE_DIR', str(tmp_path))
+    s = _scenario({'law': 'observer_smc', 'duration_s': 3.0})
+    core_cache.clear()
+    new = engine.run(s, record=True)
+    core_cache.clear()
+    with core_cache.disk_cache():
+        first = engine.run(s, record=True)  # builds and stores
+    files = list(tmp_path.glob('*.pkl'))
+    assert len(files) == 1
+    core_cache.clear()
+    built = []
+    real = core_cache.HullWaveLoads
+
+    def counting(*a, **kw):
+        built.append(1)
+        return real(*a, **kw)
+
+    monkeypatch.setattr(core_cache, 'HullWaveLoads', counting)
+    with core_cache.disk_cache():
+        loaded = engine.run(s, record=True)
+    assert built == []  # from the file
+    for res in (first, loaded):
+        for f in dataclasses.fields(res.record):
+            assert getattr(res.record, f.name).tobytes() == getattr(new.record, f.name).tobytes(), f.name
+    files[0].write_bytes(b'not a pickle')
+    core_cache.clear()
+    with core_cache.disk_cache():
+        again = engine.run(s, record=True)
+    assert built == [1] and again.record.phi.tobytes() == new.record.phi.tobytes()
+    core_cache.clear()
+    with core_cache.disk_cache():
+        engine.run(_scenario({'law': 'observer_smc', 'duration_s': 3.0, 'seed': 5}))
+    assert len(list(tmp_path.glob('*.pkl'))) == 2
+    assert not list(tmp_path.glob('*.tmp'))
+    core_cache.clear()
