@@ -955,9 +955,15 @@ def bench_sweep_realistic(quick: bool, work: pathlib.Path) -> dict:
     import yaml
 
     from auv_sil.sweep import read_rows
-    specs = ('observer_grid_10seeds', 'realistic_grid_10seeds')
+    # the sweeps' disk cache of the seas (auv_sil/core_cache.py) in a fresh folder: the first
+    # sweep builds its 60 seas (cold), the next ones load them (warm; both grids have the same seas)
+    env = dict(os.environ, AUV_SIL_WAVE_CACHE_DIR=str(work / 'wave-cache'))
+    shutil.rmtree(work / 'wave-cache', ignore_errors=True)
+    runs = [('observer_grid_10seeds', 'cold'), ('observer_grid_10seeds', 'warm')]
+    if not quick:
+        runs.append(('realistic_grid_10seeds', 'warm'))
     out: dict = {'target_wall_s': 120.0, 'target_outside_share': 0.05}
-    for name in specs[:1] if quick else specs:
+    for name, cache in runs:
         spec_path = ROOT / 'auv_sil' / 'config' / 'sweeps' / f'{name}.yaml'
         if quick:
             text = spec_path.read_text()  # edited as text: a YAML dump would write the mode off as a bool
@@ -966,14 +972,15 @@ def bench_sweep_realistic(quick: bool, work: pathlib.Path) -> dict:
             text = re.sub(r'^seeds: \d+', 'seeds: 2', text, flags=re.M)
             spec_path = work / f'{name}-quick.yaml'
             spec_path.write_text(text)
-        out_dir = work / f'sweep-{name}'
+        out_dir = work / f'sweep-{name}-{cache}'
         cmd = [sys.executable, '-m', 'auv_sil.cli', 'sweep', str(spec_path), '--out', str(out_dir), '--workers', '2',
                '--yes', '--no-plots']
         load0 = loadavg()
         t0 = time.monotonic()
-        p = subprocess.run(cmd, capture_output=True, text=True, cwd=str(ROOT), timeout=3000)
+        p = subprocess.run(cmd, capture_output=True, text=True, cwd=str(ROOT), timeout=3000, env=env)
         wall = time.monotonic() - t0
-        res: dict = {'exit': p.returncode, 'process_wall_s': round(wall, 1), 'load_start': load0, 'load_end': loadavg()}
+        res: dict = {'exit': p.returncode, 'wave_cache': cache, 'process_wall_s': round(wall, 1), 'load_start': load0,
+                     'load_end': loadavg(), 'cpu_available_end': cpu_available(0.5)}
         m = re.search(r'sweep: (\d+) runs in ([\d.]+) s wall', p.stdout)
         if m:
             res.update(runs=int(m.group(1)), sweep_wall_s=float(m.group(2)))
@@ -989,15 +996,20 @@ def bench_sweep_realistic(quick: bool, work: pathlib.Path) -> dict:
             loop = [float(r['us_per_step']) * steps * 1e-6 for r in rows]
             outside = [w - lp for w, lp in zip(run_wall, loop)]
             sched = (res['sweep_wall_s'] * 2 - sum(run_wall)) / len(rows)
+            # the first run on each worker also loads the compiled kernels: the 2 largest
+            steady = sorted(outside)[:-2] if len(outside) > 4 else outside
             res.update(record_s=float(base['duration_s']), run_wall_s=spread(run_wall), loop_s=spread(loop),
                        outside_loop_ms_per_run=spread([1e3 * x for x in outside]),
-                       outside_loop_ms_total=round(1e3 * sum(outside), 1),
+                       outside_loop_ms_mean=round(1e3 * statistics.mean(outside), 1),
+                       outside_loop_ms_mean_without_first_runs=round(1e3 * statistics.mean(steady), 1),
                        scheduling_ms_per_run=round(1e3 * sched, 1),
-                       outside_share_of_a_run=round((statistics.mean(outside) + sched) / median(run_wall), 4),
+                       outside_share_of_a_run=round((statistics.mean(outside) + sched) / statistics.mean(loop), 4),
+                       outside_share_without_first_runs=round((statistics.mean(steady) + sched) / statistics.mean(loop), 4),
                        us_per_plant_step=spread([float(r['us_per_step']) / 10.0 for r in rows]))
         shutil.rmtree(out_dir, ignore_errors=True)
-        out[name] = res
-        print(f'  sweep {name}: {res.get("runs")} runs, {res.get("sweep_wall_s")} s (process {res["process_wall_s"]} s)',
+        out[f'{name}_{cache}'] = res
+        print(f'  sweep {name} ({cache} sea cache): {res.get("runs")} runs, {res.get("sweep_wall_s")} s (process '
+              f'{res["process_wall_s"]} s)',
               flush=True)
     return out
 
@@ -1165,14 +1177,15 @@ def table(res: dict) -> str:
         for name, e in sr.items():
             if not isinstance(e, dict):
                 continue
-            rows.append((f'sil sweep {name}, 2 workers: runs; sweep wall s / process wall s (target <= '
+            rows.append((f'sil sweep {name} (sea cache), 2 workers: runs; sweep wall s / process wall s (target <= '
                          f'{sr["target_wall_s"]:g} s)', f'{e.get("runs")}; {fmt(e.get("sweep_wall_s"), ".1f")} / '
                          f'{fmt(e.get("process_wall_s"), ".1f")}'))
             if 'outside_share_of_a_run' in e:
-                rows.append((f'  per run: wall s; outside the loop ms; scheduling ms; share of a {e["record_s"]:g} s run '
-                             f'(target <= {sr["target_outside_share"]:.0%})',
-                             f'{fmt(e["run_wall_s"], ".3f")}; {fmt(e["outside_loop_ms_per_run"], ".1f")}; '
-                             f'{fmt(e["scheduling_ms_per_run"], ".1f")}; {e["outside_share_of_a_run"]:.1%}'))
+                rows.append((f'  per run: loop s; outside the loop ms mean (without the workers\' first runs); '
+                             f'scheduling ms; share of a {e["record_s"]:g} s run (target <= {sr["target_outside_share"]:.0%})',
+                             f'{fmt(e["loop_s"], ".3f")}; {e["outside_loop_ms_mean"]:.1f} '
+                             f'({e["outside_loop_ms_mean_without_first_runs"]:.1f}); {e["scheduling_ms_per_run"]:.1f}; '
+                             f'{e["outside_share_of_a_run"]:.1%} ({e["outside_share_without_first_runs"]:.1%})'))
     width = max(len(a) for a, _ in rows) if rows else 0
     lines += [f'{a:<{width}}  {b}' for a, b in rows]
     return '\n'.join(lines)
