@@ -116,7 +116,8 @@ def run(s: Scenario, *, record: bool = False, fused: bool | None = None,
     """Run scenario ``s`` in-process; return statistics (and the time series if ``record``).
 
     ``fused`` (default: whenever the cores are compiled) runs the whole loop in one
-    compiled call (``engine_jit.run_loop``) over the same per-step kernels that the
+    compiled call (``engine_jit.run_loop``; with realistic sensors
+    ``engine_realistic_jit.run_loop``) over the same per-step kernels that the
     classes call; ``fused=False`` steps through the classes from Python, as the nodes do.
     Both give bit-identical results (``tests/unit/test_compiled_cores.py``). ``compiled``: as
     for :func:`build_cores` (``compiled=False`` is the reference path, never fused).
