@@ -923,21 +923,40 @@ def bench_realistic(repeats: int, quick: bool) -> dict:
             plant_steps = r.steps * n_sub[law]
             wall[f'{law}_{v}'].append(1e6 * r.wall_s / plant_steps)
             cpu[f'{law}_{v}'].append(1e6 * (time.process_time() - c0) / plant_steps)  # incl. the build
-    build_new, build_reused = [], []
+    # building the cores (CPU ms: robust on a shared machine): a new sea, the sea of the run
+    # before (memory), the sea of an earlier sweep (disk); and a run's statistics
+    build: dict = {'new_sea': [], 'reused_sea': [], 'sea_from_disk': [], 'run_statistics': []}
     s = scen['observer_smc']
-    for _ in range(repeats + 2):
-        core_cache.clear()
-        t0 = time.perf_counter()
-        engine.build_cores(s)
-        build_new.append(1e3 * (time.perf_counter() - t0))
-        t0 = time.perf_counter()
-        engine.build_cores(s)
-        build_reused.append(1e3 * (time.perf_counter() - t0))
+    pt = time.process_time
+    with tempfile.TemporaryDirectory() as tmp, mock.patch.dict(os.environ, {'AUV_SIL_WAVE_CACHE_DIR': tmp}):
+        for i in range(repeats + 2):
+            si = dataclasses.replace(s, seed=1000 + i)
+            core_cache.clear()
+            t0 = pt()
+            engine.build_cores(si)
+            build['new_sea'].append(1e3 * (pt() - t0))
+            t0 = pt()
+            engine.build_cores(si)
+            build['reused_sea'].append(1e3 * (pt() - t0))
+            with core_cache.disk_cache():
+                core_cache.clear()
+                engine.build_cores(si)  # builds and stores
+                core_cache.clear()
+                t0 = pt()
+                engine.build_cores(si)
+                build['sea_from_disk'].append(1e3 * (pt() - t0))
+            r = engine.run(dataclasses.replace(si, duration_s=200.0, transient_s=50.0), record=True)
+            t0 = pt()
+            engine._result(r.scenario, r.record.phi, r.record.theta, (r.record.wave_roll_moment,
+                           r.record.wave_pitch_moment, r.record.fin_angle, r.record.fin_rate,
+                           r.record.rate_cmd, r.record.nu), 0.0)
+            build['run_statistics'].append(1e3 * (pt() - t0))
+    core_cache.clear()
     out: dict = {'record_s': rec_s, 'control_rate_hz': scen['observer_smc'].control_rate_hz,
                  'plant_steps_per_control_step': n_sub['observer_smc'], 'target_us_per_plant_step': 5.0,
                  'us_per_plant_step_wall': {k: spread(v) for k, v in wall.items()},
                  'cpu_us_per_plant_step_incl_build': {k: spread(v) for k, v in cpu.items()},
-                 'build_cores_ms': {'new_sea': spread(build_new), 'reused_sea': spread(build_reused)}}
+                 'cpu_ms_outside_the_loop': {k: spread(v) for k, v in build.items()}}
     fo = median(wall['observer_smc_fused'])
     out['s_per_200s_record_fused_observer_smc'] = round(fo * 2e5 * 1e-6, 3) if fo else None
     out['speedup_over_before_observer_smc'] = round(median(wall['observer_smc_per_step_reference_law']) / fo, 1) if fo else None
@@ -976,10 +995,16 @@ def bench_sweep_realistic(quick: bool, work: pathlib.Path) -> dict:
         cmd = [sys.executable, '-m', 'auv_sil.cli', 'sweep', str(spec_path), '--out', str(out_dir), '--workers', '2',
                '--yes', '--no-plots']
         load0 = loadavg()
+        ru0 = resource.getrusage(resource.RUSAGE_CHILDREN)
         t0 = time.monotonic()
         p = subprocess.run(cmd, capture_output=True, text=True, cwd=str(ROOT), timeout=3000, env=env)
         wall = time.monotonic() - t0
-        res: dict = {'exit': p.returncode, 'wave_cache': cache, 'process_wall_s': round(wall, 1), 'load_start': load0,
+        ru1 = resource.getrusage(resource.RUSAGE_CHILDREN)
+        # CPU of the CLI and of its (reaped) Dask nannies and workers: on a shared machine
+        # cpu / 2 is what the sweep would take on two free cores with perfect overlap
+        cpu = ru1.ru_utime + ru1.ru_stime - ru0.ru_utime - ru0.ru_stime
+        res: dict = {'exit': p.returncode, 'wave_cache': cache, 'process_wall_s': round(wall, 1),
+                     'cpu_s_all_processes': round(cpu, 1), 'load_start': load0,
                      'load_end': loadavg(), 'cpu_available_end': cpu_available(0.5)}
         m = re.search(r'sweep: (\d+) runs in ([\d.]+) s wall', p.stdout)
         if m:
@@ -1169,17 +1194,19 @@ def table(res: dict) -> str:
             rows.append((f'realistic preset us per 1 ms plant step wall [min..max], {key} ({rl["record_s"]:g} s runs; '
                          f'target <= {rl["target_us_per_plant_step"]:g})',
                          f'{fmt(v, ".2f")}  [{fmt(v.get("min"), ".2f")} .. {fmt(v.get("max"), ".2f")}]'))
-        b = rl['build_cores_ms']
-        rows.append(('  build_cores ms: new sea / reused sea (core_cache)',
-                     f'{fmt(b["new_sea"], ".1f")} / {fmt(b["reused_sea"], ".1f")}'))
+        b = rl['cpu_ms_outside_the_loop']
+        rows.append(('  CPU ms: build_cores with a new sea / the sea of the run before / from disk; a 200 s run\'s '
+                     'statistics', f'{fmt(b["new_sea"], ".1f")} / {fmt(b["reused_sea"], ".1f")} / '
+                     f'{fmt(b["sea_from_disk"], ".1f")}; {fmt(b["run_statistics"], ".1f")}'))
     sr = res.get('sweep_realistic')
     if sr:
         for name, e in sr.items():
             if not isinstance(e, dict):
                 continue
             rows.append((f'sil sweep {name} (sea cache), 2 workers: runs; sweep wall s / process wall s (target <= '
-                         f'{sr["target_wall_s"]:g} s)', f'{e.get("runs")}; {fmt(e.get("sweep_wall_s"), ".1f")} / '
-                         f'{fmt(e.get("process_wall_s"), ".1f")}'))
+                         f'{sr["target_wall_s"]:g} s); CPU s of all its processes / 2',
+                         f'{e.get("runs")}; {fmt(e.get("sweep_wall_s"), ".1f")} / '
+                         f'{fmt(e.get("process_wall_s"), ".1f")}; {fmt(e.get("cpu_s_all_processes", 0) / 2, ".1f")}'))
             if 'outside_share_of_a_run' in e:
                 rows.append((f'  per run: loop s; outside the loop ms mean (without the workers\' first runs); '
                              f'scheduling ms; share of a {e["record_s"]:g} s run (target <= {sr["target_outside_share"]:.0%})',
