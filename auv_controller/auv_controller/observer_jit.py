@@ -24,7 +24,7 @@ import math
 
 import numpy as np
 
-from auv_io.jit import njit
+from auv_core.jit import njit
 
 __all__ = ['K_LEN', 'N_OUT', 'N_STATE', 'pack_constants', 'step']
 

@@ -29,7 +29,7 @@ import math
 
 import numpy as np
 
-from auv_io.jit import njit
+from auv_core.jit import njit
 
 __all__ = ['encoder_report', 'imu_sample', 'pack_imu', 'predraw_imu', 'wrap']
 

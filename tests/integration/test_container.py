@@ -18,10 +18,10 @@ import pytest
 import yaml
 from support.rostest_utils import wait_for
 
-from auv_sil import engine
-from auv_sil.bag import BagReader
-from auv_sil.runner import GraphOptions, find_executable, node_parameters, run_graph
-from auv_sil.scenario import Scenario
+from auv_sil.sim import engine
+from auv_bag import BagReader
+from auv_sil.graph.runner import GraphOptions, find_executable, node_parameters, run_graph
+from auv_sil.sim.scenario import Scenario
 from support.procs import finish
 
 TOPICS = ['/clock', '/auv/imu', '/auv/odom', '/auv/fins/state', '/auv/fins/cmd', '/waves/wrench',
@@ -111,7 +111,7 @@ def test_a_reader_in_another_process_gets_every_message_of_an_intra_process_grap
     rfile = tmp_path / 'outside.yaml'
     rfile.write_text(yaml.safe_dump({'/**': {'ros__parameters': outside}}))
     env = {**ros_env, 'PYTHONUNBUFFERED': '1'}
-    rec = subprocess.Popen([sys.executable, str(find_executable('auv_sil', 'recorder_node')), '--ros-args',
+    rec = subprocess.Popen([sys.executable, str(find_executable('auv_recorder', 'recorder_node')), '--ros-args',
                             '--params-file', str(rfile)], env=env, text=True, stdout=subprocess.PIPE,
                            stderr=subprocess.PIPE, stdin=subprocess.DEVNULL)
     box = None

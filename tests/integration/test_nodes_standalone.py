@@ -11,14 +11,14 @@ import time
 
 import pytest
 
-from auv_sil.runner import find_executable
+from auv_sil.graph.runner import find_executable
 
 REPO = pathlib.Path(__file__).resolve().parents[2]
 NODES = [
     ('auv_plant', 'plant_node', 'auv_plant/config/plant.yaml', []),
     ('auv_waves', 'wave_node', 'auv_waves/config/waves.yaml', []),
     ('auv_controller', 'controller_node', 'auv_controller/config/controller.yaml', []),
-    ('auv_sil', 'recorder_node', 'auv_sil/config/recorder.yaml', ['-p', 'output:={tmp}/bag']),
+    ('auv_recorder', 'recorder_node', 'auv_recorder/config/recorder.yaml', ['-p', 'output:={tmp}/bag']),
 ]
 
 

@@ -18,11 +18,11 @@ import time
 import pytest
 import yaml
 
-from auv_sil import engine
+from auv_sil.sim import engine
 from auv_sil.cli import main as sil_main
-from auv_sil.scenario import Scenario
-from auv_sil.sweep import RunLog, connect, read_rows, run_columns, run_sweep
-from auv_sil.sweep_spec import SpecError, load_spec_data, parse_spec, plan, run_id
+from auv_sil.sim.scenario import Scenario
+from auv_sil.sweeps.sweep import RunLog, connect, read_rows, run_columns, run_sweep
+from auv_sil.sweeps.spec import SpecError, load_spec_data, parse_spec, plan, run_id
 
 REPO = pathlib.Path(__file__).resolve().parents[2]
 SHORT = {'duration_s': 2.0, 'transient_s': 0.5, 'control_rate_hz': 200.0}
@@ -350,8 +350,8 @@ def test_ctrl_c_keeps_the_finished_rows_and_a_rerun_completes_the_sweep(tmp_path
 
 
 def test_plots_of_an_envelope(client, tmp_path):
-    from auv_sil.plots import png_size
-    from auv_sil.sweep_plots import make_plots
+    from auv_sil.analysis.plots import png_size
+    from auv_sil.sweeps.plots import make_plots
 
     spec = {'base': SHORT, 'grid': {'H13': [0.5, 1.5], 'encounter_deg': [0.0, 90.0, 180.0],
                                     'mode': ['off', 'integrated']}, 'seeds': 2}
@@ -405,3 +405,28 @@ def test_a_sweep_on_dask_scheduler_and_worker_processes(tmp_path):
             except subprocess.TimeoutExpired:
                 p.kill()
                 p.wait()
+
+
+# ---------------------------------------------------------------------- plug-in laws in a sweep
+def test_a_sweep_runs_an_installed_law_by_name_and_grids_over_its_law_params(client, tmp_path):
+    """The example plug-in (examples/pd_rate_law, installed by the set-up): selected by name,
+    its gain a grid axis; each row equals the in-process run of its scenario, and the OFF
+    baseline is the bench's (the same for every gain)."""
+    spec = {'base': {'preset': 'realistic', 'law': 'pd_rate', 'duration_s': 4.0, 'transient_s': 1.0,
+                     'encounter_deg': 90.0},
+            'grid': {'law_params.k_rate_roll': [2.0, 6.0], 'mode': ['off', 'integrated']}, 'seeds': 1}
+    p = plan(parse_spec(spec))
+    res = run_sweep(p, tmp_path / 'o', client)
+    assert res.failed == 0
+    rows = read_rows(tmp_path / 'o' / 'runs.csv')
+    assert len(rows) == 4 and {r['law'] for r in rows.values()} == {'pd_rate'}
+    by = {}
+    for run in p.runs:
+        row = rows[run.run_id]
+        ref = engine.run(run.scenario)
+        assert float(row['roll_var_deg2']) == pytest.approx(ref.stats.roll_var_deg2, rel=1e-12)
+        by[(run.scenario.law_params_dict().get('k_rate_roll'), run.scenario.mode.name)] = float(row['roll_var_deg2'])
+    assert by[(2.0, 'OFF')] == by[(6.0, 'OFF')]  # the bench's OFF: the gain does not matter
+    assert by[(6.0, 'INTEGRATED')] != by[(2.0, 'INTEGRATED')]
+    summary = (tmp_path / 'o' / 'summary.csv').read_text().splitlines()[0]
+    assert 'law_params.k_rate_roll' in summary

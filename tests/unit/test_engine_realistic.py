@@ -1,4 +1,4 @@
-"""The engine's fused loop for realistic sensors (``auv_sil.engine_realistic_jit``) against
+"""The engine's fused loop for realistic sensors (``auv_sil.sim.engine_realistic_jit``) against
 the per-step path through the classes (``engine.run(fused=False)``, what the nodes call).
 
 Claims checked here:
@@ -22,8 +22,8 @@ import dataclasses
 import numpy as np
 import pytest
 
-from auv_sil import engine, engine_realistic
-from auv_sil.scenario import Scenario
+from auv_sil.sim import engine, engine_realistic
+from auv_sil.sim.scenario import Scenario
 
 CASES = {
     'observer': {'law': 'observer_smc'},
@@ -78,7 +78,7 @@ def test_the_fused_path_is_the_default_only_with_compiled_cores():
 def test_reused_wave_loads_give_the_bits_of_new_ones(preset, monkeypatch):
     """``core_cache``: the runs of one sea share one ``HullWaveLoads``; every run, fused or
     per step, after other runs on the same object, equals a run on a newly built one."""
-    from auv_sil import core_cache
+    from auv_sil.sim import core_cache
 
     core_cache.clear()
     base = {'preset': preset, 'duration_s': 3.0, 'transient_s': 1.0, 'law': 'observer_smc' if preset == 'realistic'
@@ -103,7 +103,7 @@ def test_wave_loads_from_the_disk_cache_give_the_bits_of_new_ones(tmp_path, monk
     """``core_cache.disk_cache``: the first run stores its sea, a later process (here: the
     memory cache cleared) loads it instead of building it, and the run is the same to the
     bit; a damaged file is rebuilt; other parameters make another file."""
-    from auv_sil import core_cache
+    from auv_sil.sim import core_cache
 
     monkeypatch.setenv('AUV_SIL_WAVE_CACHE_DIR', str(tmp_path))
     s = _scenario({'law': 'observer_smc', 'duration_s': 3.0})

@@ -23,19 +23,19 @@ import numpy as np
 import pytest
 
 from auv_controller.observer_smc import ObserverSmcController, ObserverSmcParams
-from auv_controller.params import ControllerInputError, ControllerParams, ControlLaw, ControlMode
-from auv_plant.actuator import ActuatorParams
-from auv_plant.fin_lift import FinLiftParams
-from auv_plant.params import VehicleParams
-from auv_sil import engine
-from auv_sil.scenario import Scenario
+from auv_controller.params import ControllerInputError, ControllerParams, ControlMode, ModelTerms
+from auv_core.actuator import ActuatorParams
+from auv_core.fin_lift import FinLiftParams
+from auv_core.vehicle import VehicleParams
+from auv_sil.sim import engine
+from auv_sil.sim.scenario import Scenario
 
 SEED = 20261222
 VP = VehicleParams()
 
 
 def _pair(mode=ControlMode.INTEGRATED, T=0.01, lift='sincos', **law):
-    params = ControllerParams(T=T, mode=mode, law=ControlLaw.OBSERVER_SMC)
+    params = ControllerParams(T=T, mode=mode, model_terms=ModelTerms.MEASURED)
     kw = dict(lift=FinLiftParams.seed_fins(lift))
     lw = ObserverSmcParams(**law)
     c = ObserverSmcController(params, VP, ActuatorParams(), lw, compiled=True, **kw)
@@ -117,17 +117,14 @@ def test_reset_returns_the_compiled_state_to_the_start():
 def test_realistic_closed_loop_with_the_compiled_law_equals_the_reference_law(monkeypatch):
     """The per-step engine (the classes, as the nodes run them) on the realistic preset with
     observer_smc: only the law's implementation differs between the two runs."""
-    from auv_controller import laws
-
     s = Scenario.from_mapping({'preset': 'realistic', 'law': 'observer_smc', 'duration_s': 3.0,
                                'transient_s': 0.0, 'encounter_deg': 90.0})
     recs = []
-    real = laws.build_controller
+    real = engine.build_law
     for compiled in (True, False):
-        def build(*a, _c=compiled, **kw):
-            kw['compiled'] = _c
-            return real(*a, **kw)
-        monkeypatch.setattr(engine, 'build_controller', build)
+        def build(s, compiled=None, _c=compiled):  # the law alone compiled or not
+            return real(s, compiled=_c)
+        monkeypatch.setattr(engine, 'build_law', build)
         res = engine.run(s, record=True, fused=False)
         recs.append(res.record)
     a, b = recs

@@ -21,7 +21,7 @@ import pytest
 
 from auv_plant import sensors_jit
 from auv_plant.fin_actuator import FinEncoder, FinEncoderParams
-from auv_plant.params import PlantInputError
+from auv_plant.errors import PlantInputError
 from auv_plant.sensors import Imu, ImuParams, sensor_rng
 
 SEED = 20261222
