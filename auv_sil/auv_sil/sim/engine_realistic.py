@@ -1,9 +1,9 @@
 """The engine's fused path for realistic sensors (``engine_realistic_jit.run_loop``).
 
 ``auv_sil.sim.engine.run`` takes this path by default when the cores are compiled and the
-sensors are realistic (the ``realistic`` preset, either built-in law, or mode OFF); ``fused=False`` steps the
-classes from Python as the nodes do, and both give the same records bit for bit
-(``tests/unit/test_engine_realistic.py``).
+sensors are realistic (the ``realistic`` preset with either built-in law, or mode OFF);
+``fused=False`` steps the classes from Python as the nodes do, and both give the same
+records bit for bit (``tests/unit/test_engine_realistic.py``).
 """
 from __future__ import annotations
 
