@@ -891,7 +891,10 @@ def bench_realistic(repeats: int, quick: bool) -> dict:
                                         'transient_s': 0.0}) for law in laws}
     short = {law: dataclasses.replace(s, duration_s=min(rec_s, 5.0)) for law, s in scen.items()}
     n_sub = {law: round(s.control_period / s.plant_step_s) for law, s in scen.items()}
-    law_ref = functools.partial(engine.build_law, compiled=False)
+    real_build_law = engine.build_law
+
+    def law_ref(s, compiled=None):  # the law alone as its plain-float reference
+        return real_build_law(s, compiled=False)
 
     def run(law: str, variant: str):
         s = scen[law]
