@@ -879,7 +879,6 @@ def bench_realistic(repeats: int, quick: bool) -> dict:
     engine before issue 26), and every core's reference (``compiled=False``). The variants
     are interleaved in each repeat (one sitting). Then the cost of building the cores, with
     a new sea and with the sea of the previous run (``core_cache``)."""
-    import functools
     from unittest import mock
 
     from auv_sil.sim import core_cache, engine
