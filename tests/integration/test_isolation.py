@@ -107,7 +107,7 @@ def test_cli_network_flag_is_the_only_way_to_a_real_network(argv, network):
     assert cli._graph_options(args).network is network
 
 
-def test_readme_says_how_to_opt_in_to_a_real_network():
-    readme = (pathlib.Path(__file__).resolve().parents[2] / 'README.md').read_text()
+def test_the_docs_say_how_to_opt_in_to_a_real_network():
+    readme = (pathlib.Path(__file__).resolve().parents[2] / 'docs/how-to/drive-a-real-vehicle.md').read_text()
     assert 'sil run --network' in readme.replace('\n', ' ')
     assert 'ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST' in readme and 'SUBNET' in readme

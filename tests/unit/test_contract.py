@@ -1,5 +1,5 @@
 """The topic contract and what iterates it: the rows and their order, the optional sensor
-topics, a codec for every type, the README and docs/graph.md topic tables; bags with and
+topics, a codec for every type, the topic tables of docs/reference/topics.md and docs/reference/graph.md; bags with and
 without the optional topics through ``auv_bag.series.load_run`` and the live view's bag
 server (``auv_recorder.live.serve_bag``). No process, no DDS."""
 from __future__ import annotations
@@ -62,7 +62,8 @@ def _table(path: pathlib.Path, heading: str) -> dict[str, str]:
     return dict(rows)
 
 
-@pytest.mark.parametrize('doc, heading', [('README.md', '## Topics'), ('docs/graph.md', '## Topics (the contract)')])
+@pytest.mark.parametrize('doc, heading', [('docs/reference/topics.md', '# Topics'),
+                                          ('docs/reference/graph.md', '## Topics (the contract)')])
 def test_the_topic_tables_list_every_contract_topic_with_its_type(doc, heading):
     table = _table(REPO / doc, heading)
     for row in CONTRACT:

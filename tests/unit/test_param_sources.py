@@ -118,6 +118,6 @@ def test_sil_run_gives_each_node_its_declared_defaults_for_the_default_scenario(
 def test_the_parameter_page_is_the_specs() -> None:
     from auv_sil.analysis.param_table import render
 
-    page = (REPO / 'docs/parameters.md').read_text()
-    assert page == render(), 'docs/parameters.md is stale: tools/with-env.sh python -m auv_sil.analysis.param_table --write'
+    page = (REPO / 'docs/reference/parameters.md').read_text()
+    assert page == render(), 'docs/reference/parameters.md is stale: tools/with-env.sh python -m auv_sil.analysis.param_table --write'
     assert '| `H13` | 1 | m | 0 < x <= 20 |' in page

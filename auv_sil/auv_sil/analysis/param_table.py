@@ -1,4 +1,4 @@
-"""``docs/parameters.md``: every typed parameter of the cores and of ``Scenario`` in one table
+"""``docs/reference/parameters.md``: every typed parameter of the cores and of ``Scenario`` in one table
 (default, unit, allowed range, meaning, source), generated from ``auv_core.spec``.
 
 ``python -m auv_sil.analysis.param_table --write`` (inside ``tools/with-env.sh``) rewrites the page;
@@ -92,7 +92,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     group = parser.add_mutually_exclusive_group(required=True)
     group.add_argument('--write', action='store_true')
     group.add_argument('--check', action='store_true')
-    parser.add_argument('--out', default='docs/parameters.md')
+    parser.add_argument('--out', default='docs/reference/parameters.md')
     args = parser.parse_args(argv)
     path = pathlib.Path(args.out)
     text = render()
