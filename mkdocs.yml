@@ -83,6 +83,7 @@ nav:
       - reference/index.md
       - Python API: reference/api.md
       - Command line (sil): reference/cli.md
+      - Scenario: reference/scenario.md
       - Parameters: reference/parameters.md
       - Topics: reference/topics.md
       - The node graph and lockstep contract: reference/graph.md
