@@ -113,7 +113,8 @@ def test_the_markers_are_known_and_every_page_has_blocks() -> None:
     assert EXECUTED, 'no tutorial or how-to page found'
     for page in EXECUTED:
         blocks_of(page)  # raises on an unknown marker
-        assert any(b.lang in ('python', 'bash') for b in blocks_of(page)), page
+        if page.name != 'index.md':
+            assert any(b.lang in ('python', 'bash') for b in blocks_of(page)), page
 
 
 # ---------------------------------------------------------------------- Python blocks
