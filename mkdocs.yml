@@ -101,5 +101,6 @@ nav:
       - The realistic vehicle: explanation/realistic-vehicle.md
       - The wave-free law (observer_smc): explanation/observer_smc.md
       - Realism sensitivity: explanation/sensitivity.md
+      - Performance bounds: explanation/bounds.md
       - Performance: explanation/performance.md
   - Changelog: changelog.md

@@ -24,7 +24,7 @@ Roles (``python bench/dds_micro.py ROLE [options]``; each prints one JSON line o
 Responders stop on SIGINT/SIGTERM and then print their CPU figures.
 
 Prototype switches, off by default and used by bench/prototypes/ to measure the proposals
-in docs/performance.md: ``BENCH_RAW=1`` makes the skeleton take raw CDR and read only the
+in docs/explanation/performance.md: ``BENCH_RAW=1`` makes the skeleton take raw CDR and read only the
 stamp with ``struct``; ``BENCH_REC_BATCH_MS=5`` makes the recorder stand-in sleep 5 ms and
 then take all that is ready; ``BENCH_QOS=best_effort`` swaps in best-effort, keep-last-1000.
 """

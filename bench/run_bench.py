@@ -337,7 +337,7 @@ def graph_run(rate_hz: float, duration_s: float, work: pathlib.Path, name: str,
     from auv_sil.graph.runner import GraphOptions, run_graph
     from auv_sil.sim.scenario import ModelTerms, Scenario
     # Below 200 Hz the FULL inversion's backward-difference v_dot term is unstable
-    # (docs/controller_findings.md); PAPER has the same message pattern (the controller also
+    # (docs/explanation/controller_findings.md); PAPER has the same message pattern (the controller also
     # reads /auv/odom), so the transport measured is the same.
     terms = ModelTerms.FULL if rate_hz >= 200.0 else ModelTerms.PAPER
     s = Scenario(duration_s=duration_s, transient_s=min(50.0, 0.5 * duration_s), control_rate_hz=rate_hz,

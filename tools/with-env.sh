@@ -38,7 +38,7 @@ apply_dsv() { # PREFIX DSV_FILE
 
 export VIRTUAL_ENV="$venv"
 # One BLAS thread per process: OpenBLAS would split the wave map's matrix-vector product over
-# two threads whose spin-waits take the other core (docs/performance.md). Kept if already set.
+# two threads whose spin-waits take the other core (docs/explanation/performance.md). Kept if already set.
 export OPENBLAS_NUM_THREADS="${OPENBLAS_NUM_THREADS:-1}"
 prepend PATH "$venv/bin"
 prepend AMENT_PREFIX_PATH "$venv"

@@ -4,7 +4,7 @@ The public surface is small, as in rosbags: :class:`Writer`, :class:`Reader` (an
 :func:`read_bag`), :func:`recover`, :func:`load_run` for a run's time series, and one
 error base, :class:`BagError`, with a subclass per kind (:mod:`auv_bag.errors`).
 
-The rest is in the modules; ``docs/bags.md`` describes the format. Each
+The rest is in the modules; ``docs/reference/bags.md`` describes the format. Each
 module does one job:
 
 - :mod:`auv_bag.writer`: :class:`BagWriter` (chunks, indexes, summary, robust to a kill);

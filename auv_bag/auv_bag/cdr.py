@@ -4,7 +4,7 @@ Why: in the 1 kHz lockstep every node handles 2 to 5 messages per millisecond, a
 typed path builds a Python message object for every take (98 us for an ``Odometry`` on the
 bench machine) and converts one back to C for every publish. The nodes read and write only
 a few fields, so they take and publish the serialized bytes and decode/encode those fields
-here with :mod:`struct` (0.3 to 3 us). docs/performance.md has the measurements.
+here with :mod:`struct` (0.3 to 3 us). docs/explanation/performance.md has the measurements.
 
 The layouts are the standard ROS 2 ones (``rosidl`` + Fast CDR, as ``rclpy.serialization``
 produces them): a 4-byte encapsulation header ``00 01 00 00`` (CDR little endian), then the

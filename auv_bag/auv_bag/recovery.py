@@ -5,7 +5,7 @@ and type hashes from its complete records, read with :class:`auv_bag.reader.BagR
 with ``repair_mcap=True`` it also closes the file: drops the incomplete tail, rewrites the
 message indexes of the last chunk if the cut fell in them, and appends the ``rosbag2``
 metadata record, DataEnd, summary and footer (:mod:`auv_bag.records`), so that indexed
-readers open it too. ``docs/bags.md`` ("A bag cut short") describes what a cut loses.
+readers open it too. ``docs/reference/bags.md`` ("A bag cut short") describes what a cut loses.
 """
 
 from __future__ import annotations

@@ -1,6 +1,6 @@
 """Fin-pair allocation and fin-rate integration, seed eqs. [14-26], [48-49].
 
-Fins and pairs as in docs/conventions.md: pair 1 = fins {1, 3}, pair 2 = fins {2, 4};
+Fins and pairs as in docs/reference/conventions.md: pair 1 = fins {1, 3}, pair 2 = fins {2, 4};
 the two fins of a pair run at the same rate and push with equal and opposite vertical
 forces, so with pair forces F1, F2 (fin force F = a1 w|w| + a2 w_dot [14-17], vertical
 part F cos(alpha) [19], [22]):

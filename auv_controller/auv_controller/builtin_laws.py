@@ -6,7 +6,7 @@
   ``model_terms`` are set by the scenario's top-level fields of the same names (the paper's
   experiment varies them), ``mode`` and ``T`` by the bench.
 - ``observer_smc``: the wave-free disturbance-observer sliding-mode law
-  (:class:`auv_controller.observer_smc.ObserverSmcController`, ``docs/observer_smc.md``),
+  (:class:`auv_controller.observer_smc.ObserverSmcController`, ``docs/explanation/observer_smc.md``),
   parameters :class:`auv_controller.observer_smc.ObserverSmcParams`. It reads the IMU and
   the fin state only.
 """

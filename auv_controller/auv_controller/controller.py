@@ -6,7 +6,7 @@ Inputs are only what a real vehicle measures: attitude (phi, theta, psi), body r
 With ``ControllerParams.model_terms`` PAPER or FULL the inversion [40]/[47] also uses the
 sway and heave velocities v, w (a DVL) and the accelerations v_dot, w_dot, r_dot, passed
 as keyword arguments of ``step``.
-All arrays are body FRD (docs/conventions.md). ``step`` is deterministic: the same inputs
+All arrays are body FRD (docs/reference/conventions.md). ``step`` is deterministic: the same inputs
 after ``reset`` give bit-identical outputs. It runs the compiled kernel
 ``controller_jit.step`` (the default) or, with ``compiled=False`` or
 ``AUV_SIL_CORES=reference``, the plain-Python-float reference below; the two are

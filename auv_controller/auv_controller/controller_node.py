@@ -3,7 +3,7 @@
 Inputs: ``/auv/imu`` (attitude and body rates), ``/auv/fins/state`` (fin angles and rates),
 in the paper's feedforward mode ``/waves/wrench``, and with ``model_terms`` paper or full
 (the default) the body velocity v, w, r from the ``/auv/odom`` twist (ground truth in SIL, a
-DVL-based odometry on a vehicle; docs/controller_findings.md), differenced over one period
+DVL-based odometry on a vehicle; docs/explanation/controller_findings.md), differenced over one period
 exactly as the in-process engine does. Messages are taken and published as serialized CDR
 (``auv_bag.cdr``). Outputs: ``/auv/fins/cmd`` and
 ``/controller/state``, stamped with the sample time.

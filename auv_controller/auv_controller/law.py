@@ -42,7 +42,7 @@ What the bench guarantees a law:
   safe state instead. A law that raises :class:`LawInputError` from ``step`` gets the
   same treatment for that period.
 - **Frames and units.** Body FRD, NED Euler angles (rad), rates (rad/s), fins 1..4 as in
-  ``docs/conventions.md``; fin angles (rad) and rates (rad/s).
+  ``docs/reference/conventions.md``; fin angles (rad) and rates (rad/s).
 
 Parameters: :attr:`Law.Params` is a frozen dataclass whose fields are declared with
 :func:`auv_core.spec.param` (default, unit, range, source). The scenario's ``law_params``,

@@ -1,7 +1,7 @@
 """Linearised analysis of the wave-free law on one axis (roll or pitch): closed-loop poles,
 the loop's gain and phase margins, with the servo lag and the sampling in the loop.
 
-Pure numpy/scipy (no rclpy). The model (docs/observer_smc.md, section 4):
+Pure numpy/scipy (no rclpy). The model (docs/explanation/observer_smc.md, section 4):
 
 - plant, continuous: I x'' = D x' - zG W x + G a + c2 a'' + disturbance, x the angle, D the
   hydrodynamic damping U0 b22 (U0 d22), G the fins' lift moment per unit common fin angle

@@ -8,7 +8,7 @@
     w_i'(k) = w_i(k) / sum_j |w_j(k)|                                  [30]
     eps(k) = k' sum_i w_i'(k) x_i(k) + eps(k-1)                       [30]
 
-Choices the paper leaves open (reasons in docs/model.md section 8.2):
+Choices the paper leaves open (reasons in docs/explanation/model.md section 8.2):
 - initial weights ``w0`` (default 1/3 each);
 - eps is clamped to [eps_min, eps_max] every sample (the paper asks eps > 0 but its
   update does not keep it so); the clamped value is the one remembered as eps(k-1),

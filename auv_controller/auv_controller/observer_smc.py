@@ -5,7 +5,7 @@ AHRS attitude and gyro rates (``/auv/imu``) and the encoder fin angles
 (``/auv/fins/state``); no wave wrench, no water-relative velocity. It commands fin rates
 (``FinRateCommand``) that move each fin's servo reference to the allocated angle.
 
-Model (per axis, decoupled; docs/observer_smc.md, the plant's rows [2], [3]):
+Model (per axis, decoupled; docs/explanation/observer_smc.md, the plant's rows [2], [3]):
 
     roll:  I_r p_dot = U0 b22 p - zG W cos(theta) sin(phi) + K_fin(alpha) + D_K
     pitch: I_p q_dot = U0 d22 q - zG W sin(theta)          + M_fin(alpha) + D_M
@@ -67,12 +67,12 @@ __all__ = ['ObserverSmcController', 'ObserverSmcParams', 'EsoAxis']
 
 @dataclass(frozen=True, kw_only=True)
 class ObserverSmcParams:
-    """Gains of the wave-free law (choices of this bench; docs/observer_smc.md)."""
+    """Gains of the wave-free law (choices of this bench; docs/explanation/observer_smc.md)."""
 
     observer_bandwidth: float = param(6.0, unit='rad/s', low=0.0, high=50.0, low_open=True,
                                       doc='extended-state observer bandwidth w_o of the roll axis (multiple pole)',
                                       source='design: tuned on the realistic preset, 60 s, seed 1 '
-                                             '(docs/observer_smc.md); order 2: 4 -> 67 / 95 %, 6 -> 83 / 97 %, '
+                                             '(docs/explanation/observer_smc.md); order 2: 4 -> 67 / 95 %, 6 -> 83 / 97 %, '
                                              '10 -> 94 % (90 deg) roll at 135 / 45 deg')
     observer_order: int = param(2, low=1, high=2, doc='extended-state observer order: 1 (disturbance) or 2 '
                                 '(disturbance and its rate: no lag in the wave band, more noise)',
@@ -227,7 +227,7 @@ class ObserverSmcController:
     surfaces; eps1, eps2 = the disturbance estimates D_hat (N m); M_roll_des, M_pitch_des =
     the allocated moments; saturated = the allocation clipped a demand)."""
 
-    compiled = False  # plain Python at the realistic vehicle's 100 Hz (docs/observer_smc.md)
+    compiled = False  # plain Python at the realistic vehicle's 100 Hz (docs/explanation/observer_smc.md)
 
     def __init__(self, params: ControllerParams, vehicle: VehicleParams, actuator: ActuatorParams,
                  law: ObserverSmcParams | None = None, lift: FinLiftParams | None = None,

@@ -7,7 +7,7 @@ k' = 0.5, eta = 2, with the sample time T = 1 ms of [49].
 
 The choices the paper leaves open (bounds on the adaptive reaching gains, the adaptive
 neuron's initial weights, the cos(alpha) floor of the fin allocation) are fields here, with
-the reasons in ``docs/model.md`` section 8.
+the reasons in ``docs/explanation/model.md`` section 8.
 
 Units: s, rad, rad/s. The sliding surfaces s1, s2 are in rad/s, so the reaching gains
 eps1, eps2 are in (rad/s^2) / (rad/s)^beta and k1, k2, C_roll, C_pitch in 1/s.
@@ -163,29 +163,29 @@ class ControllerParams:
     neuron_w0: tuple[float, float, float] = (1.0 / 3.0, 1.0 / 3.0, 1.0 / 3.0)  # initial w_i, - (model.md 9)
     # bounds that keep eps > 0 ([29] asks eps > 0) and bounded: a decade either side of Table I
     eps1_min: float = param(0.004, unit='(rad/s^2)/(rad/s)^beta1', low=0.0, high=1e3, low_open=True,
-                            doc='lower bound of the adapted eps1', source='docs/model.md 9: Table I / 10')
+                            doc='lower bound of the adapted eps1', source='docs/explanation/model.md 9: Table I / 10')
     eps1_max: float = param(0.4, unit='(rad/s^2)/(rad/s)^beta1', low=0.0, high=1e3, low_open=True,
-                            doc='upper bound of the adapted eps1', source='docs/model.md 9: Table I x 10')
+                            doc='upper bound of the adapted eps1', source='docs/explanation/model.md 9: Table I x 10')
     eps2_min: float = param(0.001, unit='(rad/s^2)/(rad/s)^beta2', low=0.0, high=1e3, low_open=True,
-                            doc='lower bound of the adapted eps2', source='docs/model.md 9: Table I / 10')
+                            doc='lower bound of the adapted eps2', source='docs/explanation/model.md 9: Table I / 10')
     eps2_max: float = param(0.1, unit='(rad/s^2)/(rad/s)^beta2', low=0.0, high=1e3, low_open=True,
-                            doc='upper bound of the adapted eps2', source='docs/model.md 9: Table I x 10')
+                            doc='upper bound of the adapted eps2', source='docs/explanation/model.md 9: Table I x 10')
     # --- allocation [48-49]
     T: float = param(1.0 / default_of(Lockstep, 'control_rate_hz'), unit='s', low=0.0, high=1.0, low_open=True,
                      doc='control (sample) period', source='1 / Lockstep.control_rate_hz (seed [49]: 1 ms)')
     cos_floor: float = param(0.02, low=0.0, high=1.0, low_open=True,
                              doc='floor on |cos(alpha)| in w_dot = (F/cos(alpha) - a1 w|w|)/a2',
-                             source='docs/model.md 8.4')
+                             source='docs/explanation/model.md 8.4')
     # --- modes
     mode: ControlMode = param(ControlMode.INTEGRATED, doc='what the fins are asked to do',
                               source='the paper\'s integrated controller')
     disturbance: Disturbance = param(Disturbance.FEEDFORWARD, doc='wave knowledge: feedforward of the '
                                      'wave wrench, or none', source='seed [40], [47]')
     # terms of [34]/[41] kept in the inversion [40]/[47]; PAPER and FULL need step()'s
-    # v, w, vdot, wdot, rdot (docs/controller_findings.md)
+    # v, w, vdot, wdot, rdot (docs/explanation/controller_findings.md)
     model_terms: ModelTerms = param(ModelTerms.FULL, doc='terms of the inversion [40]/[47]: measured (IMU '
                                     'and fins only), paper (+ v, w terms as printed), full (+ rigid-body '
-                                    'm zG v_dot)', source='the paper\'s experiment (docs/controller_findings.md)')
+                                    'm zG v_dot)', source='the paper\'s experiment (docs/explanation/controller_findings.md)')
 
     def validate(self) -> ControllerParams:
         """Check every field; return ``self``.
@@ -216,7 +216,7 @@ class ControllerParams:
             raise ControllerParamError(
                 f"model_terms = full: allowed with T <= {FULL_TERMS_MAX_T:g} (s), i.e. >= "
                 f"{1.0 / FULL_TERMS_MAX_T:g} Hz, not T = {self.T:g} s (its backward-difference v_dot term "
-                f"destabilises the loop at 100 Hz, docs/controller_findings.md); or model_terms paper / measured"
+                f"destabilises the loop at 100 Hz, docs/explanation/controller_findings.md); or model_terms paper / measured"
             )
         return self
 

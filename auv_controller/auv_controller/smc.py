@@ -20,7 +20,7 @@ By default (``ModelTerms.MEASURED``) what an IMU cannot measure is dropped from 
 and ``ModelTerms.FULL`` also keeps the rigid-body couplings of the plant's roll row [2]
 that [34] leaves out (m zG v_dot, Ixz r_dot, m zG u r, cos(theta) in the restoring
 moment); both need v, w, v_dot, w_dot, r_dot from the caller (``coupling_gains``). The
-paper's phi_dot = p, theta_dot = q is kept (see docs/model.md section 8.1).
+paper's phi_dot = p, theta_dot = q is kept (see docs/explanation/model.md section 8.1).
 
 These functions are the readable reference implementation; ``IntegratedController.step``
 inlines the same arithmetic for speed, and the tests check that the two agree.

@@ -9,7 +9,7 @@
     use_sim_time: true  # the bench runs on the plant's sim clock
     mode: integrated  # what the fins are asked to do (default: the paper's integrated controller); one of: off, roll_only, integrated
     disturbance: feedforward  # wave knowledge: feedforward of the wave wrench, or none (default: seed [40], [47]); one of: none, feedforward
-    model_terms: full  # terms of the inversion [40]/[47]: measured (IMU and fins only), paper (+ v, w terms as printed), full (+ rigid-body m zG v_dot) (default: the paper's experiment (docs/controller_findings.md)); one of: measured, paper, full
+    model_terms: full  # terms of the inversion [40]/[47]: measured (IMU and fins only), paper (+ v, w terms as printed), full (+ rigid-body m zG v_dot) (default: the paper's experiment (docs/explanation/controller_findings.md)); one of: measured, paper, full
     law: paper_smc  # the control law: a registered name (installed plug-ins add theirs, entry-point group auv_stab.laws; sil laws lists them)
     control_rate_hz: 1000.0  # control rate 1/T (sample period of [49]) (default: seed [49]: T = 1 ms) [Hz]
     trigger: sample  # sample: one step per IMU sample (SIL); timer: own rate; one of: sample, timer
@@ -32,12 +32,12 @@
     law_params.k_prime: 0.5  # neuron gain k' (units of eps per rad/s; 0 freezes eps) (default: seed Table I (reading 12))
     law_params.eta: 2.0  # Hebb learning rate per sample (default: seed Table I (reading 12)) [1/(rad/s)^3]
     law_params.adapt_eps: true  # tune eps1, eps2 by the adaptive neuron [30-33]
-    law_params.eps1_min: 0.004  # lower bound of the adapted eps1 (default: docs/model.md 9: Table I / 10) [(rad/s^2)/(rad/s)^beta1]
-    law_params.eps1_max: 0.4  # upper bound of the adapted eps1 (default: docs/model.md 9: Table I x 10) [(rad/s^2)/(rad/s)^beta1]
-    law_params.eps2_min: 0.001  # lower bound of the adapted eps2 (default: docs/model.md 9: Table I / 10) [(rad/s^2)/(rad/s)^beta2]
-    law_params.eps2_max: 0.1  # upper bound of the adapted eps2 (default: docs/model.md 9: Table I x 10) [(rad/s^2)/(rad/s)^beta2]
-    law_params.cos_floor: 0.02  # floor on |cos(alpha)| in w_dot = (F/cos(alpha) - a1 w|w|)/a2 (default: docs/model.md 8.4)
+    law_params.eps1_min: 0.004  # lower bound of the adapted eps1 (default: docs/explanation/model.md 9: Table I / 10) [(rad/s^2)/(rad/s)^beta1]
+    law_params.eps1_max: 0.4  # upper bound of the adapted eps1 (default: docs/explanation/model.md 9: Table I x 10) [(rad/s^2)/(rad/s)^beta1]
+    law_params.eps2_min: 0.001  # lower bound of the adapted eps2 (default: docs/explanation/model.md 9: Table I / 10) [(rad/s^2)/(rad/s)^beta2]
+    law_params.eps2_max: 0.1  # upper bound of the adapted eps2 (default: docs/explanation/model.md 9: Table I x 10) [(rad/s^2)/(rad/s)^beta2]
+    law_params.cos_floor: 0.02  # floor on |cos(alpha)| in w_dot = (F/cos(alpha) - a1 w|w|)/a2 (default: docs/explanation/model.md 8.4)
     actuator.angle_max_deg: 20.0  # fin angle stop (default: MSS npsauv.m: 20 deg) [deg]
-    actuator.rate_max_deg_s: 59.99999999999999  # fin rate limit (limited and servo modes) (default: ASSUMPTION: 60 deg/s (no published fin rate for NPS AUV II, REMUS, Iver or Bluefin; docs/realistic-vehicle.md, sensitivity in docs/results.md)) [deg/s]
+    actuator.rate_max_deg_s: 59.99999999999999  # fin rate limit (limited and servo modes) (default: ASSUMPTION: 60 deg/s (no published fin rate for NPS AUV II, REMUS, Iver or Bluefin; docs/explanation/realistic-vehicle.md, sensitivity in docs/explanation/results.md)) [deg/s]
     actuator.time_constant_s: 0.1  # time constant T of the first-order fin servo lag (servo mode) (default: MSS npsauv.m: T_actuator = 0.1 s (first-order lag)) [s]
     clock_source: topic  # with use_sim_time: topic = subscribe /clock (rclpy default); stamps = follow the stamps of the lockstep messages (no /clock reader, used by the SIL runner); one of: topic, stamps

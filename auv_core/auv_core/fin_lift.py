@@ -25,7 +25,7 @@ Two published parameter sets (:class:`FinLiftParams` factories):
 
 :func:`fin_authority` gives the largest roll and pitch moments the four fins can make with
 |alpha_i| <= angle_max at a speed: alone (the other moment free) and pure (the other moment
-zero). Values and sources: ``docs/realistic-vehicle.md``.
+zero). Values and sources: ``docs/explanation/realistic-vehicle.md``.
 """
 from __future__ import annotations
 

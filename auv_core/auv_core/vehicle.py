@@ -240,7 +240,7 @@ class VehicleParams:
 
         ``a @ [vdot, pdot, rdot] = u * b @ [v, p, r] + [Y, K, N]`` with u = U0 [1]. Entries
         follow Healey & Lienard (1993) / Fossen (1994) linearised about u = U0 (the seed's
-        printed matrix has OCR slips; each reading is listed in docs/model.md section 4):
+        printed matrix has OCR slips; each reading is listed in docs/explanation/model.md section 4):
 
         - a11 = m - (rho/2)L^3 Y'vdot, a12 = -(m zG + (rho/2)L^4 Y'pdot),
           a13 = -(rho/2)L^4 Y'rdot

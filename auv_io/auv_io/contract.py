@@ -52,7 +52,7 @@ class Topic:
     type: str  # message type as rosbag2 names it
     publisher: str  # the role that publishes it in the SIL graph
     subscribers: tuple[str, ...]  # roles that may read it (the recorder reads everything)
-    qos: str  # 'lockstep' in the SIL graph (QOS_LOCKSTEP); vehicle-side QoS in docs/graph.md
+    qos: str  # 'lockstep' in the SIL graph (QOS_LOCKSTEP); vehicle-side QoS in docs/reference/graph.md
     meaning: str  # one line: what it carries, frame
     optional: bool = False  # published only in some configurations: a run may have no message on it
 

@@ -11,7 +11,7 @@ __all__ = ['DDS_PROFILE', 'use_bench_dds_profile']
 
 #: The bench's Fast DDS profile: reliable writers send a HEARTBEAT every 50 ms instead of
 #: every 3 s, so a sample the transport dropped is repaired within about 60 ms (the file
-#: says why and what was measured; docs/graph.md, "Reliable repair").
+#: says why and what was measured; docs/reference/graph.md, "Reliable repair").
 DDS_PROFILE = pathlib.Path(__file__).with_name('fastdds_profiles.xml')
 
 #: Where Fast DDS reads a default XML profile file from: 2.x (Jazzy's 2.14) and 3.x.

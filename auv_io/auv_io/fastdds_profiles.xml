@@ -1,6 +1,6 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!--
-  Fast DDS profile of the AUV SIL bench (docs/graph.md, "Reliable repair").
+  Fast DDS profile of the AUV SIL bench (docs/reference/graph.md, "Reliable repair").
 
   Loaded by every bench process through FASTRTPS_DEFAULT_PROFILES_FILE, unless the user
   has set that variable (or FASTDDS_DEFAULT_PROFILES_FILE) to a file of their own.

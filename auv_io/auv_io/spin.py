@@ -45,7 +45,7 @@ class StampClock:
     In the lockstep every message a node takes is stamped with the step time t_k that the
     plant also publishes on ``/clock``, so a second ``/clock`` reader per node only repeats
     what the stamps already say. Each such reader costs a DDS delivery and a take per step
-    (docs/performance.md: 9-14 % of the graph's CPU). With ``clock_source: stamps`` the node
+    (docs/explanation/performance.md: 9-14 % of the graph's CPU). With ``clock_source: stamps`` the node
     drops rclpy's ``/clock`` subscription and sets its clock (``node.get_clock()``, log
     stamps) to every new stamp, exactly as rclpy's ``TimeSource.clock_callback`` does with a
     ``/clock`` message. With ``use_sim_time: false`` or ``clock_source: topic`` nothing is

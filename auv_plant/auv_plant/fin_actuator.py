@@ -30,7 +30,7 @@ Encoder (:class:`FinEncoder`): the reported angle is round(alpha / lsb) lsb,
 lsb = span / 2^bits, so |reported - alpha| <= lsb / 2; the reported rate is the backward
 difference of reported angles over the report period.
 
-Values and sources: ``docs/realistic-vehicle.md``.
+Values and sources: ``docs/explanation/realistic-vehicle.md``.
 """
 from __future__ import annotations
 

@@ -1,6 +1,6 @@
 """Plant node: integrates NPS AUV II and its fins, owns the simulated clock, runs the lockstep.
 
-Lockstep protocol (docs/conventions.md and docs/graph.md), per control period k:
+Lockstep protocol (docs/reference/conventions.md and docs/reference/graph.md), per control period k:
 
 1. publish ``/auv/odom`` (ground truth), ``/auv/imu``, ``/auv/fins/state`` stamped t_k, the DVL
    pings and depth readings released at t_k (``/auv/dvl``, ``/auv/depth``: realistic sensors

@@ -59,7 +59,7 @@ class SensingParams:
 
     mode: SensorMode = param(SensorMode.IDEAL, doc='sensor models: ideal (the seed: the true state) or '
                              'realistic (AHRS/IMU noise and error, fin encoder, DVL over ground, depth)',
-                             source='seed: ideal; docs/realistic-vehicle.md for the realistic models')
+                             source='seed: ideal; docs/explanation/realistic-vehicle.md for the realistic models')
     imu: ImuParams = field(default_factory=ImuParams)
     dvl: DvlParams = field(default_factory=DvlParams)
     depth: DepthParams = field(default_factory=DepthParams)

@@ -22,11 +22,11 @@ the plant step at which they may be published (``publish_step``); :class:`DelayL
 them until then.
 
 Frames: NED earth, FRD body, ZYX Euler angles (phi, theta, psi) as the plant
-(``docs/conventions.md``); the REP-103 conversion is the ROS edge's job, except
+(``docs/reference/conventions.md``); the REP-103 conversion is the ROS edge's job, except
 :func:`twist_covariance_flu`, which gives the 36-element covariance of a
 ``geometry_msgs/TwistWithCovarianceStamped`` in FLU.
 
-Models, values and sources: ``docs/realistic-vehicle.md``.
+Models, values and sources: ``docs/explanation/realistic-vehicle.md``.
 """
 from __future__ import annotations
 
@@ -252,7 +252,7 @@ class _Sampler:
 # ----------------------------------------------------------------------------- IMU / AHRS
 @dataclass(frozen=True)
 class ImuParams:
-    """AHRS/IMU of the Xsens MTi-300 class (sources in ``docs/realistic-vehicle.md``)."""
+    """AHRS/IMU of the Xsens MTi-300 class (sources in ``docs/explanation/realistic-vehicle.md``)."""
 
     rate_hz: float = param(
         100.0, unit='Hz', low=1.0, high=1000.0,
@@ -407,7 +407,7 @@ class Imu(_Sampler):
 # ----------------------------------------------------------------------------- DVL
 @dataclass(frozen=True)
 class DvlParams:
-    """Bottom-tracking DVL (Water Linked A50 class; sources in docs/realistic-vehicle.md)."""
+    """Bottom-tracking DVL (Water Linked A50 class; sources in docs/explanation/realistic-vehicle.md)."""
 
     rate_hz: float = param(
         5.0, unit='Hz', low=0.1, high=50.0,
@@ -436,7 +436,7 @@ class DvlParams:
     lever_z: float = param(0.5, unit='m', low=-0.5, high=0.5,
                            doc='DVL position in the body frame, z (FRD, down)',
                            source='ASSUMPTION: on the keel, z = R = 0.5 m (hull radius, '
-                                  'docs/model.md section 2)')
+                                  'docs/explanation/model.md section 2)')
     seafloor_depth: float = param(
         20.0, unit='m', low=0.0, high=1.1e4, low_open=True,
         doc='water depth of the flat sea floor below the mean free surface',

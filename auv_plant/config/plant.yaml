@@ -9,7 +9,7 @@
     use_sim_time: true  # the bench runs on the plant's sim clock
     control_rate_hz: 1000.0  # lockstep and control rate 1/Tc (default: seed [49]: T = 1 ms) [Hz]
     plant_step_s: 0.001  # fixed RK4 step h (default: seed [49]: T = 1 ms) [s]
-    duration_s: 200.0  # simulated time to run (the plant node: then exit; 0 = until stopped) (default: docs/model.md section 11: 200 s records) [s]
+    duration_s: 200.0  # simulated time to run (the plant node: then exit; 0 = until stopped) (default: docs/explanation/model.md section 11: 200 s records) [s]
     depth_m: 5.0  # initial depth of the hull axis below the mean free surface h_B (default: seed section 6: 5 m and 10 m) [m]
     initial_roll_deg: 0.0  # initial roll angle (FRD, starboard down +) [deg]
     initial_pitch_deg: 0.0  # initial pitch angle (FRD, bow up +) [deg]
@@ -19,7 +19,7 @@
     actuator.stuck_fin: 0  # a fin that ignores its commands (1..4; 0: none): it holds its angle (a jammed servo; robustness studies) (default: fault study: none by default)
     actuator.mode: ideal  # fin actuator model: ideal (the seed: no limits), limited (angle, rate, acceleration limits) or servo (first-order lag with rate and angle limits, auv_plant.fin_actuator) (default: seed [49]); one of: ideal, limited, servo
     actuator.angle_max_deg: 20.0  # fin angle stop (default: MSS npsauv.m: 20 deg) [deg]
-    actuator.rate_max_deg_s: 59.99999999999999  # fin rate limit (limited and servo modes) (default: ASSUMPTION: 60 deg/s (no published fin rate for NPS AUV II, REMUS, Iver or Bluefin; docs/realistic-vehicle.md, sensitivity in docs/results.md)) [deg/s]
+    actuator.rate_max_deg_s: 59.99999999999999  # fin rate limit (limited and servo modes) (default: ASSUMPTION: 60 deg/s (no published fin rate for NPS AUV II, REMUS, Iver or Bluefin; docs/explanation/realistic-vehicle.md, sensitivity in docs/explanation/results.md)) [deg/s]
     actuator.accel_max_deg_s2: 599.9999999999999  # fin acceleration limit (limited mode) (default: rate_max / T, T = 0.1 s of MSS npsauv.m) [deg/s^2]
     lockstep_timeout_s: 5.0  # wait for a fin command / wave wrench [s]
     startup_timeout_s: 30.0  # wait for the graph before the first step [s]
@@ -28,7 +28,7 @@
     lockstep_controller: true  # wait for /auv/fins/cmd each step (false: zero command)
     progress_interval_s: 0.0  # print a progress line every this much sim time (0: never) [s]
     fins.steady_lift: false  # add each fin's steady lift (rho/2) U^2 S C_L(alpha) at speed (reading 14) to the seed's flapping terms (default: seed: off (its fins are zero-speed flapping plates); the realistic preset turns it on (reading 14))
-    sensors: ideal  # sensor models: ideal (the seed: the true state) or realistic (AHRS/IMU noise and error, fin encoder, DVL over ground, depth) (default: seed: ideal; docs/realistic-vehicle.md for the realistic models); one of: ideal, realistic
+    sensors: ideal  # sensor models: ideal (the seed: the true state) or realistic (AHRS/IMU noise and error, fin encoder, DVL over ground, depth) (default: seed: ideal; docs/explanation/realistic-vehicle.md for the realistic models); one of: ideal, realistic
     imu.gyro_noise_density: 0.00017453292519943296  # gyro angle random walk (white rate noise density) N (default: Xsens MTi-300 datasheet: 0.01 deg/s/sqrt(Hz)) [rad/s/sqrt(Hz)]
     imu.gyro_bias_instability: 4.84813681109536e-05  # gyro in-run bias instability B (Allan deviation minimum) (default: Xsens MTi-300 datasheet: in-run bias stability 10 deg/h (Allan minimum)) [rad/s]
     imu.gyro_bias_corr_time: 100.0  # correlation time T_b of the Gauss-Markov gyro bias (default: ASSUMPTION: 100 s (no datasheet figure; puts the Allan minimum near 190 s)) [s]
@@ -43,7 +43,7 @@
     dvl.latency: 0.004  # delay from measurement (ping) to publication (default: Water Linked A50: Ethernet latency about 4 ms mean (2 ms std, 13 ms worst)) [s]
     dvl.lever_x: 0.0  # DVL position in the body frame, x (FRD, forward) (default: ASSUMPTION: DVL under the origin (x = 0)) [m]
     dvl.lever_y: 0.0  # DVL position in the body frame, y (FRD, starboard) (default: ASSUMPTION: on the centre line (y = 0)) [m]
-    dvl.lever_z: 0.5  # DVL position in the body frame, z (FRD, down) (default: ASSUMPTION: on the keel, z = R = 0.5 m (hull radius, docs/model.md section 2)) [m]
+    dvl.lever_z: 0.5  # DVL position in the body frame, z (FRD, down) (default: ASSUMPTION: on the keel, z = R = 0.5 m (hull radius, docs/explanation/model.md section 2)) [m]
     dvl.seafloor_depth: 20.0  # water depth of the flat sea floor below the mean free surface (default: ASSUMPTION: 20 m of water (altitude 10-15 m at the 5-10 m runs, inside the A50 5-6 Hz band)) [m]
     dvl.min_altitude: 0.05  # lowest altitude above the sea floor with bottom lock (default: Water Linked A50: lowest band 0.05 m) [m]
     dvl.max_altitude: 36.0  # highest altitude above the sea floor with bottom lock (default: Water Linked A50: highest ping-rate band quoted ends at 36 m; ASSUMPTION: bottom lock lost above it) [m]
@@ -62,7 +62,7 @@
     seed: 1  # scenario seed: the sensor noise streams and the sea of the DVL and depth sensor (as the wave node's) (default: bench convention: seeds 1..N)
     sea.H13: 1.0  # significant wave height h1/3 (default: seed section 6: 1 m) [m]
     sea.T1: 0.0  # mean (centroid) period 2 pi m0/m1; none: 3.86 sqrt(H13) (default: ITTC one-parameter relation (reading 1)) [s]; 0 < sea.T1 <= 60 (s), or 0
-    sea.n_components: 100  # number of wave components N in [6] (default: docs/model.md 1.2)
+    sea.n_components: 100  # number of wave components N in [6] (default: docs/explanation/model.md 1.2)
     sea.encounter_deg: 90.0  # encounter angle gamma: 0 following, 90 beam, 180 head (default: seed section 6: 45, 90, 135 deg) [deg]
     sea.heading_deg: 0.0  # nominal heading psi0 of the hull grid and track (from north) [deg]
     required_subscribers: ['']  # TOPIC=COUNT readers to wait for before step 0

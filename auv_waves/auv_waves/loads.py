@@ -1,6 +1,6 @@
 """Wave force and moment on the simplified hull, seed [10]-[13] and the dF/dM integrals.
 
-Force density (body FRD, nominal orientation; docs/model.md section 3 has the readings):
+Force density (body FRD, nominal orientation; docs/explanation/model.md section 3 has the readings):
 
     drag     dF_d = C_D,d rho |V_rel,d| V_rel,d / 2 dA_d                         [11]
     inertia  dF_d = C_M,d rho (a_W,d - a_body,d) dV                              [12]

@@ -4,7 +4,7 @@ The wave node only receives the vehicle's odometry (pose and body velocity) once
 control period, so the body acceleration that the relative-motion inertia term needs is
 the backward difference of the body velocity over the last period. The in-process engine
 uses this same class in the same order, so both see identical numbers
-(``docs/conventions.md``, step 2).
+(``docs/reference/conventions.md``, step 2).
 """
 from __future__ import annotations
 

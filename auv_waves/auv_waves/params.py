@@ -2,7 +2,7 @@
 
 Defaults follow the seed paper (sea state h1/3 = 1 m, ITTC two-parameter spectrum [8],
 speed U0 = 1.832 m/s [1], simplified hull R = 0.5 m, L = 5.3 m [9]) and, where the paper is
-silent, the choices written in ``docs/model.md`` sections 1-3 (mean period, frequency cut-offs,
+silent, the choices written in ``docs/explanation/model.md`` sections 1-3 (mean period, frequency cut-offs,
 force coefficients, moment arms, relative motion).
 
 Units: SI (m, s, rad, kg, N). Angles are degrees only in fields whose name ends in ``_deg``.
@@ -54,7 +54,7 @@ class MomentArms(enum.Enum):
         plan view only), dM_y = x dF_xy (pitch from the heave plan view only, with the FRD
         sign, M = -x dFz) and dM_z = x dF_xz (yaw from the sway side view only, N = x dFy;
         the seed prints z, read as x). On the axisymmetric hull the two roll terms of
-        CROSS_PRODUCT cancel almost exactly, SEED keeps the heave one (docs/model.md 3.1).
+        CROSS_PRODUCT cancel almost exactly, SEED keeps the heave one (docs/explanation/model.md 3.1).
     """
 
     CROSS_PRODUCT = 0
@@ -92,7 +92,7 @@ class DepthReference(enum.Enum):
         the paper's condition: the vehicle is assumed held at h_B by a depth keeping loop
         outside this study (seed section 6 gives fixed depths of 5 m and 10 m, and [5]-[6]
         attenuate with that h_B). Without it the uncontrolled vehicle of this bench rises
-        and the loads grow as it does (docs/results.md section 14.1).
+        and the loads grow as it does (docs/explanation/results.md section 14.1).
     ACTUAL: the vehicle's actual depth ``eta[2]``: the attenuation follows the vehicle (for
         a plant with its own depth keeping, or to study the drift).
 
@@ -130,7 +130,7 @@ class WaveParams:
                              doc='mean (centroid) period 2 pi m0/m1; none: 3.86 sqrt(H13)',
                              source='ITTC one-parameter relation (reading 1)')
     n_components: int = param(100, low=1, high=100_000, doc='number of wave components N in [6]',
-                              source='docs/model.md 1.2')
+                              source='docs/explanation/model.md 1.2')
     w_min: float | None = param(None, unit='rad/s', low=0.0, low_open=True, optional=True,
                                 doc='lowest frequency of the bins; none: 0.25 % of m0 below')
     w_max: float | None = param(None, unit='rad/s', low=0.0, low_open=True, optional=True,
@@ -165,19 +165,19 @@ class WaveParams:
     n_axial: int = param(8, low=1, high=200, doc='Gauss points along the cylindrical part')
     n_transverse: int = param(6, low=1, high=100, doc='Gauss points across the cylinder and radial in the caps')
     n_azimuth: int = param(6, low=1, high=100, doc='azimuth points in each half-disc cap')
-    # --- force coefficients [11]-[12] (sources in docs/model.md 3.1)
+    # --- force coefficients [11]-[12] (sources in docs/explanation/model.md 3.1)
     C_D: float = param(1.0, low=0.0, high=10.0, doc='cross-flow drag coefficient on projected area',
-                       source='docs/model.md 3.1')
+                       source='docs/explanation/model.md 3.1')
     C_M: float = param(2.0, low=0.0, high=10.0, doc='cross-flow inertia coefficient 1 + C_A',
                        source='circular cylinder C_A = 1')
     C_D_axial: float = param(0.138, low=0.0, high=10.0, doc='axial drag coefficient on pi R^2',
-                             source='docs/model.md 3.1')
+                             source='docs/explanation/model.md 3.1')
     C_M_axial: float = param(1.054, low=0.0, high=10.0, doc='axial inertia coefficient 1 + k1',
                              source='spheroid L/D = 5.3')
     relative_velocity: bool = param(True, doc='drag on the relative velocity V_W - V [11], [13]')
     relative_acceleration: bool = param(True, doc='inertia on the relative acceleration a_W - a [12], [13]')
     moment_arms: MomentArms = param(MomentArms.SEED, doc='moment integrals of the wrench (see MomentArms)',
-                                    source='the seed\'s dM integrals (docs/model.md 3.1)')
+                                    source='the seed\'s dM integrals (docs/explanation/model.md 3.1)')
 
     # ------------------------------------------------------------------ derived values
     def resolved_T1(self) -> float:

@@ -6,7 +6,7 @@ with H = h1/3 the significant wave height (m) and T1 = 2 pi m0/m1 the mean (cent
 period (s) (ITTC 1978; Journee & Massie, "Offshore Hydromechanics", TU Delft 2001, sect.
 5.5.3). The seed prints A = 173 H^2/T^4; 173 is the customary rounding of 172.75 = 691/4,
 the value for which m0 = A/(4B) = H^2/16 holds exactly (h1/3 = 4 sqrt(m0)). With 173 the
-variance would be 0.14 % too large. See docs/model.md section 1.1.
+variance would be 0.14 % too large. See docs/explanation/model.md section 1.1.
 
 Closed forms used here (u = B w^-4): the energy below w is m0 exp(-B w^-4), and
 m_n = int w^n S dw = (A/4) B^((n-4)/4) Gamma((4-n)/4) for n < 4 (m4 diverges).

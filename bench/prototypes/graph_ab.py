@@ -1,4 +1,4 @@
-"""A/B runs of the real node graph: the optimisations of docs/performance.md switched off
+"""A/B runs of the real node graph: the optimisations of docs/explanation/performance.md switched off
 one at a time, through the runner's own options.
 
 Configurations (combine with ``+``):

@@ -1,4 +1,4 @@
-"""A sample the transport drops is repaired within a heartbeat period (docs/graph.md,
+"""A sample the transport drops is repaired within a heartbeat period (docs/reference/graph.md,
 "Reliable repair").
 
 A reliable reader asks for a lost sample only after the writer's next HEARTBEAT, and holds

@@ -1,6 +1,6 @@
 """A controller node that uses none of the bench's controller code: rclpy and the message
 types only, as a user's own node (in any language) would be. It speaks the controller's side
-of the lockstep contract (docs/graph.md, "An external controller"):
+of the lockstep contract (docs/reference/graph.md, "An external controller"):
 
 - subscribe to /auv/imu (sensor_msgs/Imu) and /auv/fins/state (sensor_msgs/JointState),
   reliable;

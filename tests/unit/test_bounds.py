@@ -1,4 +1,4 @@
-"""The performance bounds (auv_sil.bounds, issue 25 item 1; docs/bounds.md).
+"""The performance bounds (auv_sil.bounds, issue 25 item 1; docs/explanation/bounds.md).
 
 Fast: synthetic disturbances on the linear rows for the QP's known answers, one short
 realistic run for the replay, and the Kalman filter on its own model.
@@ -120,7 +120,7 @@ def test_qp_never_exceeds_the_limits_and_they_bind():
 
 def test_replay_through_the_plant_agrees_with_the_qp():
     """Realistic preset, 5 m, 90 deg, a 40 s record: the open-loop replay of the QP's fin
-    sequence through the nonlinear plant is within 3 points of the QP (docs/bounds.md; the
+    sequence through the nonlinear plant is within 3 points of the QP (docs/explanation/bounds.md; the
     12 documented 200 s cases differ by at most 1.9 points)."""
     s = Scenario.from_mapping({'preset': 'realistic', 'depth_m': 5.0, 'encounter_deg': 90.0, 'seed': 1,
                                'duration_s': 40.0, 'transient_s': 10.0})

@@ -544,7 +544,7 @@ def test_safe_command_returns_fins_to_neutral_within_rate_limit() -> None:
 
 # --------------------------------------------------------------------------- model terms
 # ModelTerms.PAPER / FULL: the inversion [40]/[47] with the body velocities v, w and the
-# accelerations v_dot, w_dot, r_dot supplied by the caller (docs/controller_findings.md).
+# accelerations v_dot, w_dot, r_dot supplied by the caller (docs/explanation/controller_findings.md).
 COUPLED = dict(v=0.07, w=-0.04, vdot=0.15, wdot=-0.2, rdot=0.03)
 
 

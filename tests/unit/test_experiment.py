@@ -4,7 +4,7 @@ One module-scoped run of the 18-run grid (2 depths x 3 encounter angles x 3 mode
 paper's feedforward mode, with the Scenario defaults (``model_terms = full``,
 ``depth_reference = nominal``: the paper's inversion with the v, w terms and its fixed
 depth), feeds the assertions. The documented full-length figures (200 s, statistics from
-50 s) are in docs/results.md section 12.2.
+50 s) are in docs/explanation/results.md section 12.2.
 
 Record length. The grid here is shortened to 30 s with statistics from 10 s (about 25 s
 of both cores instead of 170-200 s for the full length). A run of T seconds is exactly the
@@ -19,7 +19,7 @@ the six conditions and largest ROLL_ONLY pitch change:
 
 The assertions (efficiency > 0, change within 10 %) hold with wide margins at every length;
 30 s from 10 s is the shortest whose window starts after the roll has forgotten its start
-(10-20 s, docs/results.md 11.1) and the closed loop has settled (poles 1.3-3.3 s).
+(10-20 s, docs/explanation/results.md 11.1) and the closed loop has settled (poles 1.3-3.3 s).
 """
 from __future__ import annotations
 
@@ -83,7 +83,7 @@ def test_roll_only_leaves_pitch_within_10_percent(grid):
 
 def test_measured_terms_are_still_selectable_and_fail_as_documented(grid):
     """MEASURED (IMU inputs only) runs and gives the documented result on the coupled plant:
-    roll worse than uncontrolled (docs/controller_findings.md), where FULL removes most of it."""
+    roll worse than uncontrolled (docs/explanation/controller_findings.md), where FULL removes most of it."""
     _, by = grid
     key = (5.0, 90.0, 'INTEGRATED')
     full = by[key]

@@ -37,7 +37,7 @@ def test_small_angle_moment_is_the_hand_formula() -> None:
             assert w[3] == pytest.approx(y * s * q, rel=1e-6)
             assert w[4] == pytest.approx(-x * s * q, rel=1e-6)
             assert w[0] == w[1] == w[5] == 0.0
-    # 20 deg on one fin: 157.43 x sin 20 cos 20 = 50.60 N (docs/model.md: 51 N)
+    # 20 deg on one fin: 157.43 x sin 20 cos 20 = 50.60 N (docs/explanation/model.md: 51 N)
     f = lift_forces([20 * DEG, 0, 0, 0], U0, FinLiftParams())
     assert f[0] == pytest.approx(50.60, abs=0.01)
 

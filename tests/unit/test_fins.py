@@ -33,7 +33,7 @@ def test_a1_a2_from_flat_plate_theory() -> None:
     assert FINS.J == pytest.approx(j, rel=1e-12)
     assert FINS.d == pytest.approx(c + a**2 / (8 * c), rel=1e-12)
     assert FINS.a2 == pytest.approx(k * rho * math.pi * a**2 * e * c, rel=1e-12)
-    # magnitudes reported in docs/model.md section 5
+    # magnitudes reported in docs/explanation/model.md section 5
     assert FINS.a1 == pytest.approx(5.022, abs=1e-3)
     assert FINS.a2 == pytest.approx(2.3805, abs=1e-4)
 

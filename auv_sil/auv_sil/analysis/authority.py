@@ -7,7 +7,7 @@ the seed's fins and arms) is the bound any controller on this vehicle is up agai
 
 The moments the fins must cancel to hold the vehicle level (phi = p = 0, theta = q = 0),
 from the plant's linear lateral and vertical equations (``VehicleParams.lateral_matrices``,
-``vertical_matrices``, docs/model.md [2], [3]):
+``vertical_matrices``, docs/explanation/model.md [2], [3]):
 
     roll:  D_K = K_wave + U0 (b21 v + b23 r) - (a21 v_dot + a23 r_dot)
     pitch: D_M = M_wave + U0 d21 w - c21 w_dot

@@ -65,7 +65,7 @@ def render() -> str:
            "`Scenario`'s fields marked *derived* take default, unit and range from the core field named.",
            'A value outside "allowed" is refused with one line, `<name> = <value>: allowed <range> (<unit>)`.',
            'Sources: the seed paper (`shared/seed`), `shared/reference/nps-auv-ii.md`,',
-           '`shared/reference/realistic-vehicle.md` (the realistic-vehicle classes, `docs/realistic-vehicle.md`);',
+           '`shared/reference/realistic-vehicle.md` (the realistic-vehicle classes, `docs/explanation/realistic-vehicle.md`);',
            'ASSUMPTION marks a value chosen where nothing citable exists.', '']
     for cls in CLASSES():
         doc = (cls.__doc__ or '').strip().splitlines()[0]

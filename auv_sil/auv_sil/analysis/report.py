@@ -1,10 +1,10 @@
 """Report on recorded runs: roll/pitch statistics, efficiency, Tables II and III with 95 % CIs.
 
-The report reads the bags the recorder writes (``docs/bags.md``), complete or cut short,
+The report reads the bags the recorder writes (``docs/reference/bags.md``), complete or cut short,
 and gives for each run the roll and pitch variance, standard deviation and significant
 amplitude, the stabilisation efficiency against the uncontrolled (OFF) run of the same
 condition and sea, and for a campaign the paper's Tables II and III, every number with a
-95 % confidence interval. ``docs/analysis.md`` describes the method. The parts:
+95 % confidence interval. ``docs/explanation/analysis.md`` describes the method. The parts:
 
 - the series of a bag: :mod:`auv_bag.series` (decoded with :mod:`auv_bag.cdr`);
 - the scenario of a bag and its sources: :mod:`auv_sil.analysis.provenance`;

@@ -1,4 +1,4 @@
-"""Performance bounds of a stabiliser on this vehicle (issue 25, item 1; ``docs/bounds.md``).
+"""Performance bounds of a stabiliser on this vehicle (issue 25, item 1; ``docs/explanation/bounds.md``).
 
 - :func:`preview_bound`: the perfect-preview constrained optimum (a convex QP, OSQP) of the
   fins against the OFF run's disturbance; no causal law can beat it.

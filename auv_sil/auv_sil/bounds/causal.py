@@ -1,6 +1,6 @@
 """The causal bound: a discrete H2/LQG design with the preset's sensor noise, the servo lag
 and a disturbance model identified on OFF runs of other seeds (issue 25, item 1b;
-``docs/bounds.md``).
+``docs/explanation/bounds.md``).
 
 Per axis (roll, pitch) a 1-DOF model, with the wave loads' reaction in its inertia and
 damping (``disturbance.reaction``), the fins in that axis' mode (every fin at the sign of
@@ -61,7 +61,7 @@ class CausalParams:
     n_rho: int = param(13, low=2, high=100, doc='rho values (log spaced)', source='ASSUMPTION')
     sigmas: float = param(3.0, low=0.5, high=5.0,
                           doc='the fins stay within the limits at this many std (3: 99.7 % of the time)',
-                          source='measured (docs/bounds.md): with 2 the rate limit and stops cost the simulation up to 16 points against the model')
+                          source='measured (docs/explanation/bounds.md): with 2 the rate limit and stops cost the simulation up to 16 points against the model')
     noise_seed: int = param(0, low=0, high=2**31,
                             doc='added to the scenario seed for the simulated sensor noise',
                             source='ASSUMPTION')

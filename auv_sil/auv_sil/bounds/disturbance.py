@@ -1,10 +1,10 @@
 """The disturbance the fins must cancel, the linear axis models, and a disturbance model.
 
-Pure numpy/scipy, no rclpy. Three pieces, shared by the two bounds (``docs/bounds.md``):
+Pure numpy/scipy, no rclpy. Three pieces, shared by the two bounds (``docs/explanation/bounds.md``):
 
 1. :func:`off_run`: an uncontrolled (OFF) in-process run of one condition and seed, and
    from it the moments on roll and pitch with the fins still, as ``auv_sil.analysis.authority``
-   computes them (docs/model.md [2], [3]; nu_dot by central differences):
+   computes them (docs/explanation/model.md [2], [3]; nu_dot by central differences):
 
        D_K = K_wave + U0 (b21 v + b23 r) - (a21 v_dot + a23 r_dot)
        D_M = M_wave + U0 d21 w - c21 w_dot

@@ -1,5 +1,5 @@
 """The perfect-preview bound: the constrained optimum of the fins against the OFF run's
-disturbance, a convex QP solved with OSQP (issue 25, item 1a; method in ``docs/bounds.md``).
+disturbance, a convex QP solved with OSQP (issue 25, item 1a; method in ``docs/explanation/bounds.md``).
 
 Given the OFF run of one condition and seed, the roll and pitch of the linear axis models
 (``disturbance.AxisModel``) are
@@ -81,18 +81,18 @@ class PreviewParams:
     model: str = param('block', choices=MODELS,
                        doc="axis model: 'row' (1-DOF I phi'' + d phi' + k phi = D + u) or 'block' (the "
                            "coupled sway-roll-yaw / heave-pitch linearisation)",
-                       source='docs/bounds.md: block reproduces the replay closer (measured)')
+                       source='docs/explanation/bounds.md: block reproduces the replay closer (measured)')
     allocation: str = param('shared', choices=ALLOCATIONS,
                             doc="'shared': roll and pitch share the four fins' limits (the true bound); "
                                 "'per_axis': each axis alone within the full limits (optimistic)",
                             source='issue 25: the four fins share their stops')
     reaction: bool = param(True, doc='the fins\' model includes the wave loads\' reaction to the motion '
                            '(added inertia, linearised drag; disturbance.reaction)',
-                           source='docs/bounds.md: without it the replay misses the QP by ~15 points in pitch')
+                           source='docs/explanation/bounds.md: without it the replay misses the QP by ~15 points in pitch')
     servo_reference_limit: bool = param(True, doc='constrain the servo lag\'s reference alpha + T alpha\' '
                                         'to the stops (servo mode)', source='auv_plant.fin_actuator')
     eps: float = param(1.0e-5, low=1.0e-10, high=1.0e-2, doc='OSQP eps_abs = eps_rel',
-                       source='measured: 1e-5 and 1e-6 agree to 0.001 point (docs/bounds.md)')
+                       source='measured: 1e-5 and 1e-6 agree to 0.001 point (docs/explanation/bounds.md)')
     max_iter: int = param(200000, low=100, high=10000000, doc='OSQP iteration limit',
                           source='ASSUMPTION')
 

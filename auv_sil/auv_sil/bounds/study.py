@@ -1,4 +1,4 @@
-"""The bounds over a grid of conditions and seeds, as a Markdown table (docs/bounds.md).
+"""The bounds over a grid of conditions and seeds, as a Markdown table (docs/explanation/bounds.md).
 
     python -m auv_sil.bounds.study --preset realistic --depths 5 10 --encounters 45 90 135 \
         --seeds 1 2 --bounds preview causal --out bounds.md

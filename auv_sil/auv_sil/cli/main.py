@@ -512,7 +512,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument('--controller', choices=['bench', 'external'], default='bench',
                    help="bench: the bench's controller node runs the scenario's law (default); external: no bench "
                         "controller: the lockstep waits for your own node on the same ROS domain (give --domain-id) "
-                        "that reads /auv/imu and /auv/fins/state and publishes /auv/fins/cmd (docs/graph.md)")
+                        "that reads /auv/imu and /auv/fins/state and publishes /auv/fins/cmd (docs/reference/graph.md)")
     p.add_argument('--out', default='bags', help='folder that receives the bag')
     p.add_argument('--name', help='bag folder name (default: the scenario label)')
     _live_args(p, 'while the run goes')

@@ -11,7 +11,7 @@ socket), so a node in another process (a viewer, a second recorder, a vehicle dr
 sees the same graph, and the bag is the same bag: ``tests/integration/test_container.py`` checks it
 against the four-process graph and the engine, message for message.
 
-What it saves is what docs/performance.md measured as the four-process graph's limit:
+What it saves is what docs/explanation/performance.md measured as the four-process graph's limit:
 the per-message cost of waking another process on a 2-core machine (context switches, cold
 caches, the DDS receive threads).
 

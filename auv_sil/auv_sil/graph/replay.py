@@ -8,8 +8,8 @@ unchanged, so the plant and the controller's feedforward see exactly the recorde
 With nothing changed the run repeats the original bit for bit (tested). With a changed
 controller the loads are still the recorded ones: the wave wrench includes the
 relative-motion terms of the original motion (drag and inertia on the relative velocity and
-acceleration, ``docs/model.md`` section 3), which the replay does not recompute; that is the
-price of an identical sea (``docs/analysis.md``).
+acceleration, ``docs/explanation/model.md`` section 3), which the replay does not recompute; that is the
+price of an identical sea (``docs/explanation/analysis.md``).
 
 **Playback** (:func:`play`): a bag's messages onto live topics (the caller's ROS domain),
 paced by their log times at a chosen rate, for inspection in other tools.

@@ -64,7 +64,7 @@ NODES = (  # (role, package, executable) in start order; the plant starts last
 LAYOUTS = ('processes', 'composed')
 CONTROLLERS = ('bench', 'external')
 CONTAINER = ('graph', 'auv_sil', 'graph_container')  # the composed layout's one process
-MIN_FREE_BYTES_PER_SIM_S = 600_000  # bags measure 441 kB per simulated second at 1 kHz (docs/performance.md)
+MIN_FREE_BYTES_PER_SIM_S = 600_000  # bags measure 441 kB per simulated second at 1 kHz (docs/explanation/performance.md)
 
 
 @dataclass
@@ -82,13 +82,13 @@ class GraphOptions:
     wave_source: str = 'model'  # 'model': the wave node; 'replay:<bag>': recorded wave loads
     # 'stamps': the wave node, controller and recorder keep use_sim_time but follow the
     # lockstep stamps instead of each reading /clock (rosio.StampClock); 'topic': rclpy's
-    # /clock subscription in every node (docs/performance.md has the cost of each)
+    # /clock subscription in every node (docs/explanation/performance.md has the cost of each)
     clock_source: str = 'stamps'
     recorder_batch_ms: float = 5.0  # the recorder takes its messages once per batch (0: per message)
     extra_params: dict[str, dict[str, object]] = field(default_factory=dict)  # role -> overrides
     # 'processes': each node its own process, as ros2 run starts them (the deployment's
     # layout); 'composed': the same nodes in one process (auv_sil.graph.container, a component
-    # container's counterpart), 2-3 times faster on 2 cores (docs/performance.md)
+    # container's counterpart), 2-3 times faster on 2 cores (docs/explanation/performance.md)
     layout: str = 'processes'
     # composed layout: messages between the container's nodes skip DDS (auv_io.intra,
     # rclcpp's intra-process comms); False sends every message through DDS (A/B benchmarks)
@@ -100,7 +100,7 @@ class GraphOptions:
     live_decimate: int = 1
     # 'bench': the bench's controller node runs the scenario's law; 'external': no bench
     # controller, the lockstep waits for any node that speaks the controller's side of the
-    # contract (docs/graph.md, "An external controller"): a user's node in any language
+    # contract (docs/reference/graph.md, "An external controller"): a user's node in any language
     controller: str = 'bench'
 
     def validate(self) -> GraphOptions:
@@ -300,7 +300,7 @@ def graph_env(domain: int, network: bool) -> dict[str, str]:
         env.pop('ROS_STATIC_PEERS', None)
     env['PYTHONUNBUFFERED'] = '1'
     # one BLAS thread per node: a second OpenBLAS thread spin-waits on the other core
-    # (docs/performance.md); a value set by the user is kept
+    # (docs/explanation/performance.md); a value set by the user is kept
     env.setdefault('OPENBLAS_NUM_THREADS', '1')
     use_bench_dds_profile(env)  # 50 ms heartbeats: a dropped sample is repaired at once (rosio)
     return env

@@ -1,6 +1,6 @@
 """In-process engine: the wave, plant and controller cores coupled without DDS.
 
-The loop is the step order of ``docs/conventions.md``, the same one the node graph runs:
+The loop is the step order of ``docs/reference/conventions.md``, the same one the node graph runs:
 
 1. the plant's state at t_k (what the plant node publishes);
 2. the backward-difference acceleration nu_dot_k = (nu_k - nu_{k-1})/Tc of the odometry's

@@ -1,6 +1,6 @@
 """The engine's fused loop: a whole run in one compiled call over the per-step kernels.
 
-``run_loop`` is ``auv_sil.sim.engine.run``'s step loop (docs/conventions.md step order) written
+``run_loop`` is ``auv_sil.sim.engine.run``'s step loop (docs/reference/conventions.md step order) written
 in numba, calling the very per-step kernels that the cores' classes call in the node graph:
 ``auv_waves.loads_jit.wrench_into`` (the wave node's ``wrench_and_elevation``),
 ``auv_controller.controller_jit.step`` (the controller node's ``IntegratedController.step``),

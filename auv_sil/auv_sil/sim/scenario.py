@@ -20,7 +20,7 @@ is the paper's experiment, the ``paper`` preset.
 
 **The statistics window** starts at ``transient_s``; left at ``None`` it is a quarter of the
 record (:attr:`Scenario.statistics_from_s`), which is the documented protocol's 50 s of 200 s
-(``docs/results.md`` section 11) and works for any record length.
+(``docs/explanation/results.md`` section 11) and works for any record length.
 
 Every field is checked by :meth:`Scenario.validate`, which raises :class:`ScenarioError`
 with one line naming the field, the value and what is allowed.
@@ -69,7 +69,7 @@ PAPER_ENCOUNTER_DEG = (45.0, 90.0, 135.0)
 PAPER_MODES = (ControlMode.OFF, ControlMode.ROLL_ONLY, ControlMode.INTEGRATED)
 
 #: With ``transient_s = None`` the statistics start after this fraction of the record: the
-#: documented protocol's 50 s of 200 s (docs/model.md section 11).
+#: documented protocol's 50 s of 200 s (docs/explanation/model.md section 11).
 STATISTICS_FRACTION = 0.25
 
 
@@ -108,7 +108,7 @@ class Scenario:
     fin_time_constant: float = derived(ActuatorParams, 'time_constant')
     stuck_fin: int = derived(ActuatorParams, 'stuck_fin')
     steady_lift: bool = derived(FinParams, 'steady_lift')
-    # --- sensors (the realistic vehicle; docs/realistic-vehicle.md)
+    # --- sensors (the realistic vehicle; docs/explanation/realistic-vehicle.md)
     sensors: SensorMode = derived(SensingParams, 'mode')
     gyro_noise_density: float = derived(ImuParams, 'gyro_noise_density')
     gyro_bias_instability: float = derived(ImuParams, 'gyro_bias_instability')
@@ -127,7 +127,7 @@ class Scenario:
     duration_s: float = derived(Lockstep, 'duration_s', doc='simulated record length')
     transient_s: float | None = param(None, unit='s', low=0.0, high=1.0e6, optional=True,
                                       doc='start of the statistics window; none: a quarter of the record',
-                                      source='docs/model.md section 11: 50 s of 200 s')
+                                      source='docs/explanation/model.md section 11: 50 s of 200 s')
     control_rate_hz: float = derived(Lockstep, 'control_rate_hz')
     plant_step_s: float = derived(PlantParams, 'h')
 

@@ -10,7 +10,7 @@ report, so every table of the bench is computed the same way.
 - stabilisation efficiency (section 6): (var_off - var_on) / var_off, in percent, against
   the uncontrolled run of the same condition and sea;
 - confidence intervals of the variance and of the efficiency (the report's; the method is
-  in ``docs/analysis.md``): a variance estimate of a record of n correlated samples is
+  in ``docs/explanation/analysis.md``): a variance estimate of a record of n correlated samples is
   treated as sigma^2 chi^2_nu / nu with nu = n / tau_var, tau_var = sum_k rho_k^2 over all
   lags (Bartlett's formula for the variance of the sample variance of a Gaussian process),
   rho_k estimated by FFT and summed over an automatic window (Sokal's rule,

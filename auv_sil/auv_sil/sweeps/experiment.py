@@ -48,7 +48,7 @@ def run_experiment(scenarios: Sequence[Scenario], *, jobs: int | None = None,
         # Longest first is not needed: all runs have the same length.
         # One BLAS thread per worker (the spawned workers read this when they import numpy):
         # OpenBLAS would split the wave map's 210 x 212 matrix-vector product over two
-        # threads whose spin-waits take the other worker's core (docs/performance.md).
+        # threads whose spin-waits take the other worker's core (docs/explanation/performance.md).
         os.environ.setdefault('OPENBLAS_NUM_THREADS', '1')
         with _pool(jobs, scenarios[0]) as pool:
             done = 0
@@ -65,7 +65,7 @@ def _pool(jobs: int, sample: Scenario):
     """The worker pool. Where the platform can fork (Linux), the workers are forked from this
     process after it has loaded the compiled cores once (a 1-step run of ``sample``): a
     spawned worker would import them again and load every numba kernel from the cache, about
-    1.5 s of each worker's start (docs/performance.md). Elsewhere: spawned workers. Either
+    1.5 s of each worker's start (docs/explanation/performance.md). Elsewhere: spawned workers. Either
     way a run depends only on its scenario."""
     if 'fork' not in multiprocessing.get_all_start_methods():
         return multiprocessing.get_context('spawn').Pool(jobs)

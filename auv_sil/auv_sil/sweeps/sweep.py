@@ -339,7 +339,7 @@ def connect(scheduler: str | None = None, *, n_workers: int | None = None,
     of ``n_workers`` worker processes (default: one per core), one thread each.
 
     Raises :class:`SweepError` (one line) if the scheduler cannot be reached."""
-    # One BLAS thread per worker (the wave map's matrix-vector product; docs/performance.md).
+    # One BLAS thread per worker (the wave map's matrix-vector product; docs/explanation/performance.md).
     os.environ.setdefault('OPENBLAS_NUM_THREADS', '1')
     from distributed import Client, LocalCluster
 

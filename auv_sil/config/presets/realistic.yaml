@@ -1,4 +1,4 @@
-# A vehicle as built (issue 14; docs/realistic-vehicle.md gives each model and source):
+# A vehicle as built (issue 14; docs/explanation/realistic-vehicle.md gives each model and source):
 # - the plant node publishes what the vehicle's drivers would: an MTi-300-class AHRS/IMU at
 #   100 Hz (gyro white noise and a wandering bias, a slow attitude error), the fin state from
 #   12-bit encoders, a bottom-track DVL over ground at 5 Hz with noise and latency, and a

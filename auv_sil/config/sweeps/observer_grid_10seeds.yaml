@@ -1,4 +1,4 @@
-# The wave-free law (law: observer_smc, docs/observer_smc.md) on the realistic vehicle, the
+# The wave-free law (law: observer_smc, docs/explanation/observer_smc.md) on the realistic vehicle, the
 # paper's grid, 10 sea seeds per condition, documented record length (issue 15, the tables).
 #   tools/ros2run auv_sil sil sweep auv_sil/config/sweeps/observer_grid_10seeds.yaml --out results/observer10
 # 2 depths x 3 encounter angles x 3 modes x 10 seeds = 180 runs of 200 s.

@@ -1,7 +1,7 @@
 # Robustness of the wave-free law on the realistic vehicle (issue 15, deliver 2): the law's
 # model mismatched against the plant (inertia, restoring and damping each +-20 %), and one
 # fin stuck at zero (fin 1, stern starboard). Sensor latency: the IMU's is 0 in the lockstep
-# (checked), so its doubling is covered by the linearised delay margin (docs/observer_smc.md).
+# (checked), so its doubling is covered by the linearised delay margin (docs/explanation/observer_smc.md).
 #   tools/ros2run auv_sil sil sweep auv_sil/config/sweeps/observer_robustness.yaml --out results/robustness
 #   tools/ros2run auv_sil sil sweep-table results/robustness --markdown
 # 8 cases x 3 encounter angles x OFF/integrated x 2 seeds at 5 m = 96 runs of 200 s.

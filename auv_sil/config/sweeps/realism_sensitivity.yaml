@@ -1,11 +1,11 @@
-# Realism sensitivity (docs/sensitivity.md): the paper's controller on the idealised paper
+# Realism sensitivity (docs/explanation/sensitivity.md): the paper's controller on the idealised paper
 # preset, with ONE realism element switched on per case; then the paper's oracle inputs
 # (1 kHz control, the wave feedforward, the full model terms) taken away one at a time; then
 # all of it (the realistic preset).
 #   tools/ros2run auv_sil sil sweep auv_sil/config/sweeps/realism_sensitivity.yaml --out results/realism
 #   tools/ros2run auv_sil sil sweep-table results/realism --markdown
 # 16 cases x 3 encounter angles x OFF/integrated x 1 seed = 96 runs of 200 s (statistics from
-# 50 s), depth 5 m (docs/sensitivity.md gives the measured wall time).
+# 50 s), depth 5 m (docs/explanation/sensitivity.md gives the measured wall time).
 # With `sensors: realistic` every sensor model is on with its default noise, so a case that
 # wants one sensor element sets the others to zero (encoder_bits 32: no quantisation to speak of;
 # encoder_rate servo: the fin rate is the servo's own reading, not differenced from the angles).
