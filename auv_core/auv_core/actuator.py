@@ -76,7 +76,7 @@ class ActuatorParams:
     rate_max: float = param(math.radians(60.0), unit='rad/s', low=0.0, high=100.0, low_open=True,
                             doc='fin rate limit (limited and servo modes)',
                             source='ASSUMPTION: 60 deg/s (no published fin rate for NPS AUV II, REMUS, Iver '
-                                   'or Bluefin; docs/explanation/realistic-vehicle.md, sensitivity in docs/explanation/results.md)')
+                                   'or Bluefin; docs/realistic-vehicle.md, sensitivity in docs/results.md)')
     accel_max: float = param(math.radians(60.0) / 0.1, unit='rad/s^2', low=0.0, high=1.0e4, low_open=True,
                              doc='fin acceleration limit (limited mode)',
                              source='rate_max / T, T = 0.1 s of MSS npsauv.m')

@@ -24,7 +24,7 @@ class Lockstep:
                                    doc='lockstep and control rate 1/Tc', source='seed [49]: T = 1 ms')
     duration_s: float = param(200.0, unit='s', low=0.0, high=1.0e6,
                               doc='simulated time to run (the plant node: then exit; 0 = until stopped)',
-                              source='docs/explanation/model.md section 11: 200 s records')
+                              source='docs/model.md section 11: 200 s records')
 
 
 def check_lockstep(control_rate_hz: float, plant_step_s: float) -> None:
