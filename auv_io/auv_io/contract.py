@@ -57,7 +57,7 @@ class Topic:
     optional: bool = False  # published only in some configurations: a run may have no message on it
 
 
-#: The topic contract (README, "Topics"), in the order the bag lists them.
+#: The topic contract (docs/reference/topics.md), in the order the bag lists them.
 CONTRACT: tuple[Topic, ...] = (
     Topic('clock', '/clock', 'rosgraph_msgs/msg/Clock', 'plant', ('recorder',), 'lockstep',
           'sim time t_k, published after the state of t_k'),

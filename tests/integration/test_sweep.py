@@ -368,7 +368,7 @@ def test_plots_of_an_envelope(client, tmp_path):
 
 
 def test_a_sweep_on_dask_scheduler_and_worker_processes(tmp_path):
-    """`dask scheduler` and `dask worker` from the project environment (README "Studies"),
+    """`dask scheduler` and `dask worker` from the project environment (docs/how-to/sweep-on-a-cluster.md),
     and `sil sweep --scheduler` pointed at them."""
     import json
 

@@ -72,7 +72,7 @@ class GraphOptions:
     """How the graph is run (not what is simulated: that is the Scenario)."""
 
     domain_id: int | None = None  # None: claim a free one in 1..100
-    network: bool = False  # True: discovery on the subnet (a deliberate opt-in; see README)
+    network: bool = False  # True: discovery on the subnet (a deliberate opt-in; docs/how-to/drive-a-real-vehicle.md)
     startup_timeout_s: float = 30.0
     lockstep_timeout_s: float = 5.0
     on_timeout: str = 'stop'  # or 'hold'
