@@ -5,6 +5,7 @@
 so the CLI reference cannot disagree with the code. The build needs the bench's packages
 importable: run mkdocs inside ``tools/with-env.sh`` (the test does).
 """
+
 from __future__ import annotations
 
 import argparse
@@ -19,8 +20,7 @@ _ROOT = pathlib.Path(__file__).resolve().parents[1]
 
 
 def _import_parser() -> argparse.ArgumentParser:
-    for pkg in ('auv_core', 'auv_bag', 'auv_io', 'auv_waves', 'auv_plant', 'auv_controller',
-                'auv_recorder', 'auv_sil'):
+    for pkg in ('auv_core', 'auv_bag', 'auv_io', 'auv_waves', 'auv_plant', 'auv_controller', 'auv_recorder', 'auv_sil'):
         src = str(_ROOT / pkg)
         if src not in sys.path:
             sys.path.append(src)  # after the installed workspace, which wins when present
