@@ -11,6 +11,7 @@ use_directory_urls: false
 
 theme:
   name: material
+  font: false            # no web fonts from a CDN: the site works offline
   features:
     - navigation.sections
     - navigation.indexes
