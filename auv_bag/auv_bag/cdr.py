@@ -20,19 +20,50 @@ produces (:func:`is_little_endian` tells), of the type versions in :data:`TYPE_H
 Pure Python: no rclpy import (the encoders return ``bytes``, which ``Publisher.publish``
 sends as a serialized message).
 """
+
 from __future__ import annotations
 
 import struct
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
+from typing import TYPE_CHECKING, TypeVar
 
 from auv_bag.errors import BagError
 
-__all__ = ['CdrError', 'stamp_ns', 'Encoder', 'odometry_encoder', 'imu_encoder', 'joint_state_encoder',
-           'wrench_encoder', 'clock_encoder', 'fin_rate_encoder', 'controller_state_encoder',
-           'elevation_encoder', 'twist_covariance_encoder', 'pose_covariance_encoder', 'decode_odometry',
-           'decode_imu', 'decode_joint_state', 'decode_wrench', 'decode_fin_rate', 'decode_clock',
-           'decode_joint_state_effort', 'decode_elevation', 'decode_controller_state', 'decode_twist_covariance',
-           'decode_pose_covariance', 'is_little_endian', 'TYPE_HASHES']
+if TYPE_CHECKING:
+    import numpy as np
+    from numpy.typing import NDArray
+
+_T = TypeVar('_T')
+_Floats = tuple[float, ...]  # a fixed-size float64 group as struct unpacks it
+
+__all__ = [
+    'CdrError',
+    'stamp_ns',
+    'Encoder',
+    'odometry_encoder',
+    'imu_encoder',
+    'joint_state_encoder',
+    'wrench_encoder',
+    'clock_encoder',
+    'fin_rate_encoder',
+    'controller_state_encoder',
+    'elevation_encoder',
+    'twist_covariance_encoder',
+    'pose_covariance_encoder',
+    'decode_odometry',
+    'decode_imu',
+    'decode_joint_state',
+    'decode_wrench',
+    'decode_fin_rate',
+    'decode_clock',
+    'decode_joint_state_effort',
+    'decode_elevation',
+    'decode_controller_state',
+    'decode_twist_covariance',
+    'decode_pose_covariance',
+    'is_little_endian',
+    'TYPE_HASHES',
+]
 
 _HEADER = b'\x00\x01\x00\x00'  # CDR_LE encapsulation, options 0
 _u32 = struct.Struct('<I').unpack_from
@@ -55,16 +86,12 @@ TYPE_HASHES = {
     'sensor_msgs/msg/Imu': 'RIHS01_7d9a00ff131080897a5ec7e26e315954b8eae3353c3f995c55faf71574000b5b',
     'nav_msgs/msg/Odometry': 'RIHS01_3cc97dc7fb7502f8714462c526d369e35b603cfc34d946e3f2eda2766dfec6e0',
     'sensor_msgs/msg/JointState': 'RIHS01_a13ee3a330e346c9d87b5aa18d24e11690752bd33a0350f11c5882bc9179260e',
-    'auv_stab_msgs/msg/FinRateCommand':
-        'RIHS01_f1d6fe716fbff82bcc9e3c625295e33a5d3054511d46fbee1d795f17099cc813',
+    'auv_stab_msgs/msg/FinRateCommand': 'RIHS01_f1d6fe716fbff82bcc9e3c625295e33a5d3054511d46fbee1d795f17099cc813',
     'geometry_msgs/msg/WrenchStamped': 'RIHS01_8dc3deaf06b2ab281f9f9a742a8961c328ca7cec16e3fd6586d3a5c83fa78f77',
     'auv_stab_msgs/msg/WaveElevation': 'RIHS01_a14a19ead10ff98660138b29e092bfaa9c5b0185ed04c09f984fa6558905030c',
-    'auv_stab_msgs/msg/ControllerState':
-        'RIHS01_02b06ab496d32f10b087e198bd29dcb2bfdb61f3ba865e27ef069f42338fb544',
-    'geometry_msgs/msg/TwistWithCovarianceStamped':
-        'RIHS01_77b67434531e6529b7a0091357b186b6ebdb17fd9ffd3e0c7ce9d3fb11a44563',
-    'geometry_msgs/msg/PoseWithCovarianceStamped':
-        'RIHS01_26432f9803e43727d3c8f668d1fdb3c630f548af631e2f4e31382371bfea3b6e',
+    'auv_stab_msgs/msg/ControllerState': 'RIHS01_02b06ab496d32f10b087e198bd29dcb2bfdb61f3ba865e27ef069f42338fb544',
+    'geometry_msgs/msg/TwistWithCovarianceStamped': 'RIHS01_77b67434531e6529b7a0091357b186b6ebdb17fd9ffd3e0c7ce9d3fb11a44563',  # noqa: E501 (a hash is one token)
+    'geometry_msgs/msg/PoseWithCovarianceStamped': 'RIHS01_26432f9803e43727d3c8f668d1fdb3c630f548af631e2f4e31382371bfea3b6e',  # noqa: E501
 }
 
 
@@ -87,6 +114,8 @@ def stamp_ns(data: bytes) -> int:
     """
     if len(data) < 12:
         raise CdrError(f'{len(data)} bytes are shorter than a CDR time stamp (12)')
+    sec: int
+    nsec: int
     sec, nsec = (_stamp if data[1] & 1 else _stamp_be).unpack_from(data, 4)
     return sec * _NSEC + nsec
 
@@ -98,6 +127,8 @@ def is_little_endian(data: bytes) -> bool:
 
 def _stamp_le(data: bytes) -> int:
     """:func:`stamp_ns` of the little-endian layout the decoders read (no checks)."""
+    sec: int
+    nsec: int
     sec, nsec = _stamp.unpack_from(data, 4)
     return sec * _NSEC + nsec
 
@@ -151,8 +182,9 @@ class Encoder:
     copy of the template and returns ``bytes`` ready for ``Publisher.publish``.
     """
 
-    def __init__(self, layout: _Layout, stamp_off: int, groups: Sequence[tuple[int, int]],
-                 *, extra: dict[str, int] | None = None) -> None:
+    def __init__(
+        self, layout: _Layout, stamp_off: int, groups: Sequence[tuple[int, int]], *, extra: dict[str, int] | None = None
+    ) -> None:
         self._buf = layout.buf
         self._stamp_off = stamp_off
         self._groups = [(off, struct.Struct(f'<{n}d')) for off, n in groups]
@@ -287,13 +319,14 @@ def controller_state_encoder(frame_id: str = 'base_link') -> Encoder:
 # ---------------------------------------------------------------------------- decoders
 def _skip_header(data: bytes) -> int:
     """Offset just after ``std_msgs/Header`` (stamp + frame_id)."""
-    n = _u32(data, 12)[0]
+    n: int = _u32(data, 12)[0]
     return 16 + n
 
 
 def _skip_string(data: bytes, off: int) -> int:
     off = _align(off, 4)
-    return off + 4 + _u32(data, off)[0]
+    n: int = _u32(data, off)[0]
+    return off + 4 + n
 
 
 def _f64_seq(data: bytes, off: int) -> tuple[tuple[float, ...], int]:
@@ -305,18 +338,19 @@ def _f64_seq(data: bytes, off: int) -> tuple[tuple[float, ...], int]:
     return struct.unpack_from(f'<{n}d', data, off), off + 8 * n
 
 
-def _checked(name: str, fn):
-    def wrapper(data: bytes):
+def _checked(name: str, fn: Callable[[bytes], _T]) -> Callable[[bytes], _T]:
+    def wrapper(data: bytes) -> _T:
         try:
             return fn(data)
         except (struct.error, IndexError, TypeError) as err:
             raise CdrError(f'{name}: {len(data)} bytes are not a serialized {name} ({err})') from None
+
     wrapper.__name__ = fn.__name__
     wrapper.__doc__ = fn.__doc__
     return wrapper
 
 
-def _odometry(data: bytes):
+def _odometry(data: bytes) -> tuple[int, _Floats, _Floats]:
     """(t_ns, pose (7,) [x y z qx qy qz qw], twist (6,) [vx vy vz wx wy wz]) of an Odometry."""
     off = _align(_skip_string(data, _skip_header(data)), 8)
     pose = _d7.unpack_from(data, off)
@@ -324,7 +358,7 @@ def _odometry(data: bytes):
     return _stamp_le(data), pose, twist
 
 
-def odometry_columns(raws: list[bytes]):
+def odometry_columns(raws: list[bytes]) -> tuple[NDArray[np.int64], NDArray[np.float64]] | None:
     """Stamps (n,) int64 ns and orientations (n, 4) [qx qy qz qw] of many Odometry messages
     at once, read as arrays, when they share one layout: little-endian, the same length, the
     same frame ids (a recorder's bag of one publisher). None otherwise (decode them one by
@@ -351,66 +385,70 @@ def odometry_columns(raws: list[bytes]):
     rows = np.frombuffer(b''.join(raws), dtype=np.uint8).reshape(len(raws), size)
     sec = np.ascontiguousarray(rows[:, 4:8]).view('<i4')[:, 0].astype(np.int64)
     nsec = np.ascontiguousarray(rows[:, 8:12]).view('<u4')[:, 0].astype(np.int64)
-    quat = np.ascontiguousarray(rows[:, off + 24:off + 56]).view('<f8').astype(np.float64)
+    quat = np.ascontiguousarray(rows[:, off + 24 : off + 56]).view('<f8').astype(np.float64)
     return sec * _NSEC + nsec, quat
 
 
-def _imu(data: bytes):
+def _imu(data: bytes) -> tuple[int, _Floats, _Floats, _Floats]:
     """(t_ns, orientation (4,) xyzw, angular velocity (3,), linear acceleration (3,)) of an Imu."""
     off = _align(_skip_header(data), 8)
-    return (_stamp_le(data), _d4.unpack_from(data, off), _d3.unpack_from(data, off + 104),
-            _d3.unpack_from(data, off + 200))
+    return (
+        _stamp_le(data),
+        _d4.unpack_from(data, off),
+        _d3.unpack_from(data, off + 104),
+        _d3.unpack_from(data, off + 200),
+    )
 
 
-def _joint_state(data: bytes):
+def _joint_state(data: bytes) -> tuple[int, tuple[str, ...], _Floats, _Floats]:
     """(t_ns, names, position, velocity) of a JointState (tuples; effort is not read)."""
     names, pos, vel, _ = _joint_fields(data)
     return _stamp_le(data), names, pos, vel
 
 
-def _joint_state_effort(data: bytes):
+def _joint_state_effort(data: bytes) -> tuple[int, tuple[str, ...], _Floats, _Floats, _Floats]:
     """(t_ns, names, position, velocity, effort) of a JointState (tuples)."""
     names, pos, vel, off = _joint_fields(data)
     return _stamp_le(data), names, pos, vel, _f64_seq(data, off)[0]
 
 
-def _joint_fields(data: bytes):
+def _joint_fields(data: bytes) -> tuple[tuple[str, ...], _Floats, _Floats, int]:
     """(names, position, velocity, offset after velocity) of a JointState."""
     off = _align(_skip_header(data), 4)
-    count = _u32(data, off)[0]
+    count: int = _u32(data, off)[0]
     off += 4
-    names = []
+    names: list[str] = []
     for _ in range(count):
         off = _align(off, 4)
-        n = _u32(data, off)[0]
-        names.append(bytes(data[off + 4:off + 3 + n]).decode())
+        n: int = _u32(data, off)[0]
+        names.append(bytes(data[off + 4 : off + 3 + n]).decode())
         off += 4 + n
     pos, off = _f64_seq(data, off)
     vel, off = _f64_seq(data, off)
     return tuple(names), pos, vel, off
 
 
-def _wrench(data: bytes):
+def _wrench(data: bytes) -> tuple[int, _Floats]:
     """(t_ns, (fx fy fz tx ty tz)) of a WrenchStamped."""
     return _stamp_le(data), _d6.unpack_from(data, _align(_skip_header(data), 8))
 
 
-def _fin_rate(data: bytes):
+def _fin_rate(data: bytes) -> tuple[int, _Floats]:
     """(t_ns, rate (4,)) of a FinRateCommand."""
     return _stamp_le(data), _d4.unpack_from(data, _align(_skip_header(data), 8))
 
 
-def _clock(data: bytes):
+def _clock(data: bytes) -> int:
     """t_ns of a Clock."""
     return _stamp_le(data)
 
 
-def _elevation(data: bytes):
+def _elevation(data: bytes) -> tuple[int, float]:
     """(t_ns, elevation) of a WaveElevation."""
     return _stamp_le(data), _d1.unpack_from(data, _align(_skip_header(data), 8))[0]
 
 
-def _controller_state(data: bytes):
+def _controller_state(data: bytes) -> tuple[int, _Floats, tuple[int, int, int, int, int]]:
     """(t_ns, [s1, s2, eps1, eps2, M_roll, M_pitch] (6,), (mode, disturbance, saturated,
     input_fault, fault)) of a ControllerState: the groups and bytes of
     :func:`controller_state_encoder`."""
@@ -422,13 +460,13 @@ def _controller_state(data: bytes):
     return _stamp_le(data), values, (mode, disturbance, saturated, input_fault, fault)
 
 
-def _twist_covariance(data: bytes):
+def _twist_covariance(data: bytes) -> tuple[int, _Floats, _Floats]:
     """(t_ns, twist (6,) [vx vy vz wx wy wz], covariance (36,)) of a TwistWithCovarianceStamped."""
     off = _align(_skip_header(data), 8)
     return _stamp_le(data), _d6.unpack_from(data, off), _d36.unpack_from(data, off + 48)
 
 
-def _pose_covariance(data: bytes):
+def _pose_covariance(data: bytes) -> tuple[int, _Floats, _Floats]:
     """(t_ns, pose (7,) [x y z qx qy qz qw], covariance (36,)) of a PoseWithCovarianceStamped."""
     off = _align(_skip_header(data), 8)
     return _stamp_le(data), _d7.unpack_from(data, off), _d36.unpack_from(data, off + 56)

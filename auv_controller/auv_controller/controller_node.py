@@ -27,7 +27,6 @@ auv_controller/config/controller.yaml``.
 """
 from __future__ import annotations
 
-import dataclasses
 from collections.abc import Mapping
 
 import math
@@ -55,7 +54,7 @@ from auv_controller.allocation import safe_command
 from auv_controller.law import Input, LawContext, Sample, make_params, param_names
 from auv_controller.inputs import (FAULT_TEXT, MAX_PENDING, Fault, LatestInputs, SampleMatcher, StepInputs,
                                    VelocityDifferencer)
-from auv_controller.params import ControllerError, ControllerParams, ControlMode, Disturbance, ModelTerms
+from auv_controller.params import ControllerError, ControllerParams, ControlMode
 
 __all__ = ['ControllerNode', 'main']
 
