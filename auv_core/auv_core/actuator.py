@@ -93,7 +93,7 @@ class ActuatorParams:
         low_open=True,
         doc='fin rate limit (limited and servo modes)',
         source='ASSUMPTION: 60 deg/s (no published fin rate for NPS AUV II, REMUS, Iver '
-        'or Bluefin; docs/realistic-vehicle.md, sensitivity in docs/results.md)',
+        'or Bluefin; docs/explanation/realistic-vehicle.md, sensitivity in docs/explanation/results.md)',
     )
     accel_max: float = param(
         math.radians(60.0) / 0.1,

@@ -36,7 +36,7 @@ class Lockstep:
         low=0.0,
         high=1.0e6,
         doc='simulated time to run (the plant node: then exit; 0 = until stopped)',
-        source='docs/model.md section 11: 200 s records',
+        source='docs/explanation/results.md section 11: 200 s records',
     )
 
 
