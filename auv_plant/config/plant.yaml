@@ -9,7 +9,7 @@
     use_sim_time: true  # the bench runs on the plant's sim clock
     control_rate_hz: 1000.0  # lockstep and control rate 1/Tc (default: seed [49]: T = 1 ms) [Hz]
     plant_step_s: 0.001  # fixed RK4 step h (default: seed [49]: T = 1 ms) [s]
-    duration_s: 200.0  # simulated time to run (the plant node: then exit; 0 = until stopped) (default: docs/model.md section 11: 200 s records) [s]
+    duration_s: 200.0  # simulated time to run (the plant node: then exit; 0 = until stopped) (default: docs/explanation/results.md section 11: 200 s records) [s]
     depth_m: 5.0  # initial depth of the hull axis below the mean free surface h_B (default: seed section 6: 5 m and 10 m) [m]
     initial_roll_deg: 0.0  # initial roll angle (FRD, starboard down +) [deg]
     initial_pitch_deg: 0.0  # initial pitch angle (FRD, bow up +) [deg]
@@ -19,7 +19,7 @@
     actuator.stuck_fin: 0  # a fin that ignores its commands (1..4; 0: none): it holds its angle (a jammed servo; robustness studies) (default: fault study: none by default)
     actuator.mode: ideal  # fin actuator model: ideal (the seed: no limits), limited (angle, rate, acceleration limits) or servo (first-order lag with rate and angle limits, auv_plant.fin_actuator) (default: seed [49]); one of: ideal, limited, servo
     actuator.angle_max_deg: 20.0  # fin angle stop (default: MSS npsauv.m: 20 deg) [deg]
-    actuator.rate_max_deg_s: 59.99999999999999  # fin rate limit (limited and servo modes) (default: ASSUMPTION: 60 deg/s (no published fin rate for NPS AUV II, REMUS, Iver or Bluefin; docs/realistic-vehicle.md, sensitivity in docs/results.md)) [deg/s]
+    actuator.rate_max_deg_s: 59.99999999999999  # fin rate limit (limited and servo modes) (default: ASSUMPTION: 60 deg/s (no published fin rate for NPS AUV II, REMUS, Iver or Bluefin; docs/explanation/realistic-vehicle.md, sensitivity in docs/explanation/results.md)) [deg/s]
     actuator.accel_max_deg_s2: 599.9999999999999  # fin acceleration limit (limited mode) (default: rate_max / T, T = 0.1 s of MSS npsauv.m) [deg/s^2]
     lockstep_timeout_s: 5.0  # wait for a fin command / wave wrench [s]
     startup_timeout_s: 30.0  # wait for the graph before the first step [s]
