@@ -13,7 +13,7 @@ setup:
 	@bash tools/setup.sh
 
 test: setup
-	@bash tools/with-env.sh python -m pytest -q $(PYTEST_ARGS) tests
+	@bash tools/with-env.sh python -m pytest -q $(PYTEST_ARGS) tests examples/pd_rate_law/tests
 
 # The unit tests alone (pure cores, codecs, parameters; no process, no DDS): about 3 minutes.
 unit: setup

@@ -22,8 +22,8 @@ Example (a proportional-derivative law on the rates, the example package
         Params = PdParams
 
         def step(self, x):
-            u = -self.params.kp_roll * x.p
-            return LawOutput((u, -u, u, -u))
+            u = -self.params.kp_roll * x.p  # roll: all four fins at one rate (docs: conventions)
+            return LawOutput((u, u, u, u))
 
 What the bench guarantees a law:
 

@@ -7,8 +7,8 @@ of the lockstep contract (docs/reference/graph.md, "An external controller"):
 - for every sample time t_k, once both have arrived, publish one auv_stab_msgs/FinRateCommand
   stamped t_k on /auv/fins/cmd (reliable).
 
-Its law: fin rates against the roll rate, w_i = -K p s_i (fins 1, 3 one way, 2, 4 the other),
-REP-103 FLU angular velocity x = roll rate. Exit on SIGINT/SIGTERM.
+Its law: fin rates against the roll rate, w_i = -K p for all four fins (the roll pattern of
+docs/reference/conventions.md); REP-103 FLU angular velocity x = FRD roll rate p. Exit on SIGINT/SIGTERM.
 
 Usage: python external_controller.py [GAIN]
 """
@@ -54,7 +54,7 @@ class External(Node):
             cmd = FinRateCommand()
             cmd.header.stamp = stamp
             cmd.header.frame_id = 'base_link'
-            cmd.rate = [u, -u, u, -u]
+            cmd.rate = [u, u, u, u]
             self.pub.publish(cmd)
             self.sent += 1
 

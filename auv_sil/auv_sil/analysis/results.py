@@ -39,11 +39,11 @@ PAPER_TABLE_III = {
     (135.0, 10.0): (0.89, 0.95, None, 0.09, 89.89),
 }
 
-CSV_COLUMNS = ['preset', 'depth_m', 'encounter_deg', 'mode', 'disturbance', 'roll_var_deg2', 'pitch_var_deg2',
+CSV_COLUMNS = ['preset', 'law', 'depth_m', 'encounter_deg', 'mode', 'disturbance', 'roll_var_deg2', 'pitch_var_deg2',
                'roll_efficiency_pct', 'pitch_efficiency_pct', 'roll_std_deg', 'pitch_std_deg',
                'roll_sig_amp_deg', 'pitch_sig_amp_deg', 'seed', 'H13', 'duration_s', 'transient_s',
                'control_rate_hz', 'actuator', 'moment_arms', 'model_terms', 'depth_reference', 'n_samples',
-               'wall_s', 'status', 'reason']
+               'law_params', 'wall_s', 'status', 'reason']
 
 
 @dataclass
@@ -63,7 +63,8 @@ class ResultRow:
     def as_dict(self) -> dict[str, object]:
         """The CSV record (scenario fields, statistics, efficiencies)."""
         s = self.scenario.to_mapping()
-        out: dict[str, object] = {k: s[k] for k in ('preset', 'depth_m', 'encounter_deg', 'mode', 'disturbance',
+        out: dict[str, object] = {k: s[k] for k in ('preset', 'law', 'law_params', 'depth_m', 'encounter_deg',
+                                                      'mode', 'disturbance',
                                                       'seed', 'H13', 'duration_s', 'control_rate_hz',
                                                       'actuator', 'moment_arms', 'model_terms',
                                                       'depth_reference')}
