@@ -1,7 +1,7 @@
 """mkdocs hooks of the documentation site (``mkdocs.yml``, ``hooks:``).
 
 ``<!-- sil-cli-reference -->`` on a page is replaced, at build time, by the help of every
-``sil`` command as the argparse parser itself prints it (``auv_sil.cli.main.build_parser``),
+``sil`` command as the argparse parser itself prints it (``auv_sil.cli.commands.build_parser``),
 so the CLI reference cannot disagree with the code. The build needs the bench's packages
 importable: run mkdocs inside ``tools/with-env.sh`` (the test does).
 """
@@ -24,7 +24,7 @@ def _import_parser() -> argparse.ArgumentParser:
         src = str(_ROOT / pkg)
         if src not in sys.path:
             sys.path.append(src)  # after the installed workspace, which wins when present
-    from auv_sil.cli.main import build_parser
+    from auv_sil.cli.commands import build_parser
 
     return build_parser()
 

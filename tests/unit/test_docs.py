@@ -144,7 +144,7 @@ def _sil_commands() -> list[tuple[str, list[str]]]:
 
 @pytest.mark.parametrize('line_id, argv', _sil_commands(), ids=[i for i, _ in _sil_commands()])
 def test_sil_command_line_parses(line_id: str, argv: list[str]) -> None:
-    from auv_sil.cli.main import build_parser
+    from auv_sil.cli.commands import build_parser
 
     try:
         build_parser().parse_args(argv)

@@ -5,11 +5,11 @@ from __future__ import annotations
 import math
 
 import pytest
+from pd_rate_law import PdRateLaw, PdRateParams
+
 from auv_controller import registry
 from auv_controller.law import LawContext, LawParamError, Sample, make_params
 from auv_controller.params import ControlMode
-
-from pd_rate_law import PdRateLaw, PdRateParams
 
 
 def _law(mode=ControlMode.INTEGRATED, **params):
