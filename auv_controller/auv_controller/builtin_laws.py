@@ -70,8 +70,9 @@ class ObserverSmcLaw(Law):
         super().__init__(params, context)
         ctl = ControllerParams(T=context.T, mode=context.mode, model_terms=ModelTerms.MEASURED,
                                disturbance=Disturbance.NONE)
+        kw = {} if context.compiled is None else {'compiled': context.compiled}
         self.core = ObserverSmcController(ctl, context.vehicle, context.actuator, params, lift=context.lift,
-                                          fins=context.fins)
+                                          fins=context.fins, **kw)  # its kernel: observer_jit.step
 
     def reset(self) -> None:
         self.core.reset()
