@@ -405,7 +405,7 @@ def _plane_share(p: SixDofParams) -> NDArray[np.float64]:
 
 def propeller_rpm_for_speed(u: float, p: SixDofParams | None = None) -> float:
     """Propeller speed (rpm) at which npsauv.m's thrust balances its drag at surge u (m/s) in
-    a straight run (prop = prop_ratio n / u = 1): 1457.8 rpm at 1.832 m/s."""
+    a straight run (prop = prop_ratio n / u = 1): 1457.9 rpm at 1.832 m/s."""
     p = p or SixDofParams()
     return u / p.prop_ratio * 60.0 / (2.0 * math.pi)
 
