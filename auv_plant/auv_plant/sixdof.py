@@ -762,15 +762,18 @@ def heading_autopilot(psi: float, r: float, psi_d: float,
 @dataclass(frozen=True)
 class DepthHoldParams:
     """Slow depth hold on the stern planes (a common-mode trim of fins 1 and 4):
-    outer PI loop theta_d = kz (z - z_d) + ki int(z - z_d) (limited to theta_max), inner
+    outer PI loop theta_d = kz (z - z_d) + kzdot z_dot + ki int(z - z_d) (limited to
+    theta_max), inner
     delta_t = -ktheta (theta_d - theta) + kq q (limited). Positive delta_t (MSS sense) pushes
     the stern up: nose down, the vehicle goes deeper."""
 
     kz: float = param(0.03, unit='rad/m', low=0.0, high=1.0, doc='depth gain of theta_d',
                       source='ASSUMPTION: depth loop ~ kz U0 = 0.055 rad/s, far below the '
                       'wave band (docs/sixdof.md section 5)')
-    ki: float = param(0.001, unit='rad/(m s)', low=0.0, high=1.0, doc='depth integral gain',
-                      source='ASSUMPTION')
+    kzdot: float = param(0.3, unit='rad s/m', low=0.0, high=10.0, doc='depth-rate gain of theta_d',
+                         source='ASSUMPTION: damps the depth loop (docs/sixdof.md section 5)')
+    ki: float = param(0.0002, unit='rad/(m s)', low=0.0, high=1.0, doc='depth integral gain',
+                      source='ASSUMPTION: ki/kz << kz U0, no integral overshoot')
     theta_max: float = param(math.radians(10.0), unit='rad', low=0.0, low_open=True, high=0.8,
                              doc='pitch reference limit', source='ASSUMPTION')
     ktheta: float = param(0.5, unit='rad/rad', low=0.0, high=20.0, doc='pitch gain of the trim',
@@ -795,12 +798,13 @@ class DepthHold:
         self.z_d = float(z_d)
         self.integral = 0.0
 
-    def step(self, z: float, theta: float, q: float, dt: float) -> float:
-        """Trim command delta_t (rad) from depth z (m, NED), pitch theta (rad), rate q (rad/s);
-        the integral advances by dt (s) with anti-windup (held while theta_d is limited)."""
+    def step(self, z: float, theta: float, q: float, dt: float, z_dot: float = 0.0) -> float:
+        """Trim command delta_t (rad) from depth z (m, NED), pitch theta (rad), rate q (rad/s)
+        and depth rate z_dot (m/s, NED); the integral advances by dt (s) with anti-windup
+        (held while theta_d is limited)."""
         p = self.params
         e = z - self.z_d
-        raw = p.kz * e + p.ki * self.integral
+        raw = p.kz * e + p.kzdot * z_dot + p.ki * self.integral
         theta_d = min(max(raw, -p.theta_max), p.theta_max)
         if raw == theta_d:
             self.integral += e * dt
@@ -857,8 +861,12 @@ class SixDofPlant:
         x = self.x
         delta_r = (heading_autopilot(x[IX.PSI], x[IX.R], self.psi_d, self.heading)
                    if self.heading is not None else 0.0)
-        delta_t = (self.depth.step(x[IX.D], x[IX.THETA], x[IX.Q], tc)
-                   if self.depth is not None else 0.0)
+        if self.depth is not None:
+            rot, _ = _rot_and_t(x[IX.PHI], x[IX.THETA], x[IX.PSI])
+            z_dot = float(rot[2] @ x[IX.U:IX.W + 1])
+            delta_t = self.depth.step(x[IX.D], x[IX.THETA], x[IX.Q], tc, z_dot)
+        else:
+            delta_t = 0.0
         omegadot = (np.asarray(omega_cmd, dtype=float) - x[IX.OMEGA]) / tc
         u = input_vector(omegadot=omegadot, delta_r=delta_r, delta_t=delta_t, rpm=self.rpm_cmd,
                          tau_ext=tau_wave, v_flow=v_flow)

@@ -434,16 +434,19 @@ def test_heading_autopilot_turns_and_settles():
 
 def test_depth_hold_returns_to_depth_without_rolling():
     """Depth hold on the stern planes: from 6 m with z_d = 5 m the vehicle is within 0.1 m
-    of 5 m after 200 s, |pitch| stays below its 10 deg limit + 1 deg, and the trim (common
-    mode of fins 1 and 4) makes no roll moment (|K_fins| < 1e-9 N m)."""
+    of 5 m after 300 s, never shallower than 4.8 m (overshoot < 20 %; measured 4.85 m), |pitch|
+    below 1 deg (a slow loop), and the trim (common mode of fins 1 and 4) makes no roll
+    moment (|K_fins| < 1e-9 N m)."""
     dh = s.DepthHold(z_d=5.0)
     plant = s.SixDofPlant(P, x0=_cruise(eta=[0, 0, 6, 0, 0, 0]), h=0.1, depth=dh)
-    th = []
-    for _ in range(2000):
+    th, z = [], []
+    for _ in range(3000):
         x = plant.step(np.zeros(4), tc=0.1)
         th.append(x[s.IX.THETA])
+        z.append(x[s.IX.D])
     assert abs(x[s.IX.D] - 5.0) < 0.1
-    assert np.abs(np.degrees(th)).max() < 11.0
+    assert min(z) > 4.8
+    assert np.abs(np.degrees(th)).max() < 1.0
     g = s.generalised_forces(s.state_vector(nu=[U0, 0, 0, 0, 0, 0], delta_t=0.1, rpm=N0),
                              s.input_vector(rpm=N0), P)
     assert abs(g['fins'][3]) < 1e-9
@@ -472,3 +475,15 @@ def test_parameters_and_sources():
         dataclasses.replace(P, fin_model='nope').validate()
     with pytest.raises(PlantParamError, match=r'SixDofParams\.fin_x\[1\] = 9'):
         dataclasses.replace(P, fin_x=(-2.0, 9.0, 2.0, -2.0)).validate()
+
+
+def test_roll_release_decays_without_overshoot():
+    """nps-auv-ii.md: a 5 deg roll released with no deflection decays without overshoot. Both
+    readings: below 0.5 deg by 10 s, and the overshoot past zero below 0.5 % of the release
+    (measured: 0.0043 deg, 0.09 %, from the sway-yaw coupling)."""
+    for p in (P, P_MSS):
+        x0 = _cruise(eta=[0, 0, 5, math.radians(5), 0, 0])
+        _, xs = s.simulate(p, x0, 30.0, 0.05, s.input_vector(rpm=N0))
+        phi = np.degrees(xs[:, s.IX.PHI])
+        assert abs(phi[200]) < 0.5
+        assert phi.min() > -0.005 * 5.0
