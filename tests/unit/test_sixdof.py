@@ -433,7 +433,7 @@ def test_heading_autopilot_turns_and_settles():
 
 
 def test_depth_hold_returns_to_depth_without_rolling():
-    """Depth hold on the stern planes: from 6 m with z_d = 5 m the vehicle is within 0.1 m
+    """Depth hold on the stern planes (compiled stepper): from 6 m with z_d = 5 m the vehicle is within 0.1 m
     of 5 m after 300 s, never shallower than 4.8 m (overshoot < 20 %; measured 4.85 m), |pitch|
     below 1 deg (a slow loop), and the trim (common mode of fins 1 and 4) makes no roll
     moment (|K_fins| < 1e-9 N m)."""
@@ -487,3 +487,46 @@ def test_roll_release_decays_without_overshoot():
         phi = np.degrees(xs[:, s.IX.PHI])
         assert abs(phi[200]) < 0.5
         assert phi.min() > -0.005 * 5.0
+
+
+def test_compiled_kernel_equals_the_reference():
+    """sixdof_jit.deriv against f at 30 random states and inputs for each of the four
+    readings (local / mss planes, Newton / MSS signs, flapping on), and sixdof_jit.rk4
+    against rk4_step over 200 steps: 1e-12 relative to the largest component (the two are
+    not bit-identical: the operation order differs)."""
+    from auv_plant import sixdof_jit as sj
+    rng = np.random.default_rng(11)
+    variants = (P, P_MSS, dataclasses.replace(P.with_seed_fins(), flapping=True),
+                dataclasses.replace(P, rigid_body='mss', crossflow='mss'))
+    for p in variants:
+        k = sj.pack(p)
+        out = np.empty(s.N_STATE)
+        for _ in range(30):
+            x = s.state_vector(eta=rng.normal(0, 1, 6) * [5, 5, 2, 0.3, 0.3, 2] + [0, 0, 5, 0, 0, 0],
+                               nu=np.array([U0, 0, 0, 0, 0, 0]) + rng.normal(0, 1, 6) * [0.3, 0.2, 0.2, 0.2, 0.1, 0.1],
+                               alpha=rng.uniform(-0.3, 0.3, 4), omega=rng.uniform(-1, 1, 4),
+                               delta_r=rng.uniform(-0.3, 0.3), delta_t=rng.uniform(-0.2, 0.2),
+                               rpm=rng.uniform(0, 1500))
+            u = s.input_vector(omegadot=rng.normal(0, 1, 4), delta_r=rng.uniform(-0.5, 0.5),
+                               delta_t=rng.uniform(-0.5, 0.5), rpm=rng.uniform(0, 2000),
+                               tau_ext=rng.normal(0, 100, 6), v_flow=rng.normal(0, 0.2, 12))
+            ref = s.f(0.0, x, u, p)
+            sj.deriv(x, u, k, out)
+            np.testing.assert_allclose(out, ref, rtol=0, atol=1e-12 * np.abs(ref).max())
+        xr = x.copy()
+        xc = x.copy()
+        for _ in range(200):
+            xr = s.rk4_step(xr, u, 0.01, p)
+        sj.rk4(xc, u, 0.01, k, 200)
+        np.testing.assert_allclose(xc, xr, rtol=0, atol=1e-12 * np.abs(xr).max())
+    # the stepper: compiled and reference SixDofPlant with both autopilots, 2 s in 50 ms periods
+    runs = []
+    for compiled in (True, False):
+        plant = s.SixDofPlant(P, x0=_cruise(eta=[0, 0, 6, 0.1, 0, 0]), h=0.01,
+                              heading=s.HeadingAutopilotParams(), psi_d=0.3,
+                              depth=s.DepthHold(z_d=5.0), compiled=compiled)
+        for _ in range(40):
+            plant.step([0.1, -0.1, 0.05, 0.0], tau_wave=[0, 30, 20, 5, -10, 0],
+                       v_flow=np.tile([0.0, 0.1, -0.05], 4), tc=0.05)
+        runs.append(plant.x)
+    np.testing.assert_allclose(runs[0], runs[1], rtol=0, atol=1e-11 * np.abs(runs[1]).max())
