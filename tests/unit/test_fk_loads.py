@@ -102,3 +102,24 @@ def test_flow_at_the_fins_and_errors():
         np.testing.assert_allclose(v[i], rot.T @ vn, rtol=1e-12, atol=1e-14)
     with pytest.raises(WaveParamError, match=r'^FKLoadParams\.C_at = -1: allowed 0 <= FKLoadParams\.C_at <= 10 \(1\)$'):
         FKLoadParams(C_at=-1.0).validate()
+
+
+def test_uncontrolled_roll_is_within_a_factor_two_of_the_sway_coupling_estimate():
+    """Issue 23: the fins-fixed roll at 5 m in beam seas must be within a factor 2 of the
+    bench's sway-coupling estimate, 0.10 deg^2 (docs/results.md 13.1). The linearised 6-DOF
+    with these loads (tools/sixdof_roll_check.py linear, component by component) gives
+    0.105 deg^2 from the hull alone and 0.084 deg^2 with the fins' orbital lift; the bounds
+    are 0.05..0.20 deg^2, and the hull-only figure within 10 % of 0.10 (it is the same
+    mechanism: the hull's wave roll moment is zero, test above)."""
+    import argparse
+    import importlib.util
+    from pathlib import Path
+
+    path = Path(__file__).resolve().parents[2] / 'tools' / 'sixdof_roll_check.py'
+    spec = importlib.util.spec_from_file_location('sixdof_roll_check', path)
+    mod = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(mod)
+    for no_flow, (lo, hi) in ((True, (0.09, 0.11)), (False, (0.05, 0.20))):
+        args = argparse.Namespace(depth=5.0, encounter=90.0, fins='mss', no_fin_flow=no_flow)
+        var_roll, _ = mod.linear(args)
+        assert lo <= var_roll <= hi, (no_flow, var_roll)
