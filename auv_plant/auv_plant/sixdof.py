@@ -293,6 +293,10 @@ class SixDofParams:
         (0.625, 0.625, -0.625, -0.625), unit='m', low=-3.0, high=3.0,
         doc='y (span position) of fins 1..4 (FRD)',
         source='ASSUMPTION: the seed\'s l_f = 0.625 m (MSS has Kdb2 = 0: no span given)')
+    planes_kept: bool = param(False, doc="True: MSS's planes stay on the vehicle (their lift inside the "
+                              "hull derivatives, the depth hold's trim on them through npsauv.m's "
+                              "stern-plane terms) and fins 1..4 are extra surfaces; False: fins 1..4 "
+                              "are the planes", source='docs/sixdof.md section 3')
     plane_span: float = param(0.625, unit='m', low=0.0, high=3.0,
                               doc="span position of MSS's planes in their share of Kp, Kr (the "
                               "linear lift taken out of the hull derivatives)",
@@ -331,18 +335,23 @@ class SixDofParams:
                 raise PlantParamError(f'SixDofParams.{name} = {v!r}: allowed a tuple of 4 numbers '
                                       '(fins 1..4)')
         check_named_fields(self)
+        if self.planes_kept and self.fin_model != 'local':
+            raise PlantParamError(f'SixDofParams.planes_kept = true with fin_model = {self.fin_model!r}: '
+                                  "allowed only with fin_model 'local'")
         ev = np.linalg.eigvalsh(0.5 * (mass_matrix(self) + mass_matrix(self).T))
         if not ev[0] > 0.0:
             raise PlantParamError(f'SixDofParams gives a mass matrix with eigenvalue {ev[0]:g}: '
                                   'allowed > 0 (positive definite)')
         return self
 
-    def with_seed_fins(self) -> SixDofParams:
+    def with_seed_fins(self, keep_planes: bool = True) -> SixDofParams:
         """The seed's small fins (Table I: S = 0.125 m^2, Whicker & Fehlner C_La = 0.732/rad)
-        at the seed's arms L_f = 2 m, l_f = 0.625 m, in place of the NPS AUV II planes; the
-        planes' share of the hull derivatives is still taken out (the planes are removed)."""
+        at the seed's arms L_f = 2 m, l_f = 0.625 m as fins 1..4. ``keep_planes`` (default):
+        the NPS AUV II planes stay, for the depth hold's trim, and the fins are extra surfaces;
+        False: the fins replace the planes (their share of the hull derivatives is taken out,
+        and the trim acts on the small stern fins)."""
         return dataclasses.replace(self, fin_lift_area=(_SCLA_SEED,) * 4,
-                                   fin_x=(-2.0, 2.0, 2.0, -2.0))
+                                   fin_x=(-2.0, 2.0, 2.0, -2.0), planes_kept=bool(keep_planes))
 
     def msslike(self) -> SixDofParams:
         """npsauv.m as written: MSS's plane terms, rigid-body signs and cross-flow moment."""
@@ -551,13 +560,12 @@ def plane_deflections(alpha: ArrayLike, delta_t: float = 0.0) -> NDArray[np.floa
     return d
 
 
-def _control(nu: NDArray[np.float64], d: NDArray[np.float64], delta_r: float, n_rpm: float,
-             p: SixDofParams) -> NDArray[np.float64]:
-    """(6,) npsauv.m's control terms: propeller, rudder, the planes' X and epsilon terms,
-    and (fin_model 'mss') the planes' Z, K, M on their deflections. d: (4,) MSS deflections
-    of fins 1..4 (delta_s = mean of fins 1, 4; delta_bs = fin 2; delta_bp = fin 3)."""
+def _control(nu: NDArray[np.float64], ds: float, dbs: float, dbp: float, delta_r: float,
+             n_rpm: float, p: SixDofParams, plane_terms: bool) -> NDArray[np.float64]:
+    """(6,) npsauv.m's control terms: propeller, rudder, the planes' X and epsilon terms on the
+    plane deflections ds, dbs, dbp (rad, MSS sense) and, if ``plane_terms``, the planes' Z, K,
+    M on them (fin_model 'mss', or the kept planes' trim)."""
     u, v, w, _, q, r = nu
-    ds, dbs, dbp = 0.5 * (d[0] + d[3]), d[1], d[2]
     r2, r3, r4 = p.q(2), p.q(3), p.q(4)
     xprop, eps = _epsilon(u, n_rpm / 60.0 * 2.0 * math.pi, p)
     pr_ = nu[3]
@@ -572,7 +580,7 @@ def _control(nu: NDArray[np.float64], d: NDArray[np.float64], delta_r: float, n_
     t4 = r4 * p.Kpn * u * pr_ * eps + r3 * u ** 3 * p.Kprop
     t5 = r4 * p.Mqn * u * q * eps + r3 * (p.Mwn * w * u + p.Mdsn * u * u * ds) * eps
     t6 = r3 * u * u * p.Nprop + r3 * u * u * p.Ndr * delta_r
-    if p.fin_model == 'mss':
+    if plane_terms:
         t3 += r2 * u * u * (p.Zds * ds + p.Zdb2 * dbs + p.Zdb2 * dbp)
         t4 += r3 * u * u * (p.Kdb2 * dbp + p.Kdb2 * dbs)
         t5 += r3 * u * u * (p.Mds * ds + p.Mdb2 * dbp + p.Mdb2 * dbs)
@@ -584,7 +592,7 @@ def fin_forces(nu: ArrayLike, alpha: ArrayLike, omega: ArrayLike, omegadot: Arra
     """(4,) vertical force Fz_i (N, FRD, + down) of fins 1..4 in ``fin_model='local'``:
     lift on the local angle of attack (``fin_inflow``), -(rho/2) (S C_La)_i |c_i|^2 a_i with
     |c_i|^2 = c_u^2 + c_w^2, plus the flapping force if ``params.flapping``."""
-    d = plane_deflections(alpha, delta_t)
+    d = plane_deflections(alpha, 0.0 if params.planes_kept else delta_t)
     c, a = fin_inflow(nu, v_flow, params, d)
     k = 0.5 * params.rho * np.asarray(params.fin_lift_area)
     fz = -k * (c[:, 0] ** 2 + c[:, 2] ** 2) * a
@@ -610,17 +618,22 @@ def generalised_forces(x: ArrayLike, u: ArrayLike, params: SixDofParams) -> dict
     hydro = _hydro(nu, p)
     fins = np.zeros(6)
     if p.fin_model == 'local':
-        hydro = hydro - nu[0] * (_plane_share(p) @ nu[[2, 3, 4]])
+        if not p.planes_kept:
+            hydro = hydro - nu[0] * (_plane_share(p) @ nu[[2, 3, 4]])
         fz = fin_forces(nu, alpha, omega, u[IU.OMEGADOT], u[IU.FLOW], delta_t, p)
         fins[2] = fz.sum()
         fins[3] = float(np.asarray(p.fin_y) @ fz)
         fins[4] = -float(np.asarray(p.fin_x) @ fz)
-    d = plane_deflections(alpha, delta_t)
+    if p.planes_kept:  # the planes carry the trim; the bow planes stay at zero
+        ds, dbs, dbp, plane_terms = delta_t, 0.0, 0.0, True
+    else:  # fins 1..4 are the planes: delta_s = mean of fins 1, 4; bow: fins 2, 3
+        d = plane_deflections(alpha, delta_t)
+        ds, dbs, dbp, plane_terms = 0.5 * (d[0] + d[3]), d[1], d[2], p.fin_model == 'mss'
     return {
         'hydro': hydro,
         'crossflow': _crossflow(nu, p),
         'restoring': _restoring(eta, p),
-        'control': _control(nu, d, delta_r, n_rpm, p),
+        'control': _control(nu, ds, dbs, dbp, delta_r, n_rpm, p, plane_terms),
         'fins': fins,
         'external': u[IU.TAU].copy(),
     }

@@ -19,7 +19,7 @@ from auv_io.jit import njit
 
 __all__ = ['NAMES', 'OFFSETS', 'deriv', 'pack', 'rk4']
 
-NAMES = ['Xpp', 'Xqq', 'Xrr', 'Xpr', 'Xwq', 'Xvp', 'Xvr', 'Xqds', 'Xqdb2', 'Xrdr', 'Xvv', 'Xww', 'Xvdr', 'Xwds', 'Xwdb2', 'Xdsds', 'Xdrdr', 'Xqdsn', 'Xwdsn', 'Xdsdsn', 'Ypq', 'Yqr', 'Yp', 'Yr', 'Yvq', 'Ywp', 'Ywr', 'Yv', 'Yvw', 'Ydr', 'Zpp', 'Zpr', 'Zrr', 'Zq', 'Zvp', 'Zvr', 'Zw', 'Zvv', 'Zds', 'Zdb2', 'Zqn', 'Zwn', 'Zdsn', 'Kpq', 'Kqr', 'Kp', 'Kr', 'Kvq', 'Kwp', 'Kwr', 'Kv', 'Kvw', 'Kdb2', 'Kpn', 'Kprop', 'Mpp', 'Mpr', 'Mrr', 'Muq', 'Mvp', 'Mvr', 'Muw', 'Mvv', 'Mds', 'Mdb2', 'Mqn', 'Mwn', 'Mdsn', 'Npq', 'Nqr', 'Np', 'Nr', 'Nvq', 'Nwp', 'Nwr', 'Nv', 'Nvw', 'Ndr', 'Nprop', 'L', 'rho', 'mass', 'xG', 'yG', 'zG', 'Ix', 'Iy', 'Iz', 'Ixy', 'Iyz', 'Ixz', 'W', 'B', 'Cdy', 'Cdz', 'Hx', 'Bx', 'n_strips', 'Cd0', 'prop_ratio', 'Ct_coeff', 'T_actuator', 'delta_max', 'rpm_max', 'a1', 'a2', 'f_local', 'f_newton', 'f_consistent', 'f_flapping']
+NAMES = ['Xpp', 'Xqq', 'Xrr', 'Xpr', 'Xwq', 'Xvp', 'Xvr', 'Xqds', 'Xqdb2', 'Xrdr', 'Xvv', 'Xww', 'Xvdr', 'Xwds', 'Xwdb2', 'Xdsds', 'Xdrdr', 'Xqdsn', 'Xwdsn', 'Xdsdsn', 'Ypq', 'Yqr', 'Yp', 'Yr', 'Yvq', 'Ywp', 'Ywr', 'Yv', 'Yvw', 'Ydr', 'Zpp', 'Zpr', 'Zrr', 'Zq', 'Zvp', 'Zvr', 'Zw', 'Zvv', 'Zds', 'Zdb2', 'Zqn', 'Zwn', 'Zdsn', 'Kpq', 'Kqr', 'Kp', 'Kr', 'Kvq', 'Kwp', 'Kwr', 'Kv', 'Kvw', 'Kdb2', 'Kpn', 'Kprop', 'Mpp', 'Mpr', 'Mrr', 'Muq', 'Mvp', 'Mvr', 'Muw', 'Mvv', 'Mds', 'Mdb2', 'Mqn', 'Mwn', 'Mdsn', 'Npq', 'Nqr', 'Np', 'Nr', 'Nvq', 'Nwp', 'Nwr', 'Nv', 'Nvw', 'Ndr', 'Nprop', 'L', 'rho', 'mass', 'xG', 'yG', 'zG', 'Ix', 'Iy', 'Iz', 'Ixy', 'Iyz', 'Ixz', 'W', 'B', 'Cdy', 'Cdz', 'Hx', 'Bx', 'n_strips', 'Cd0', 'prop_ratio', 'Ct_coeff', 'T_actuator', 'delta_max', 'rpm_max', 'a1', 'a2', 'f_local', 'f_newton', 'f_consistent', 'f_flapping', 'f_kept']
 _N = len(NAMES)
 #: start index of the arrays after the scalars of NAMES
 OFFSETS = {'fin_lift_area': _N, 'fin_x': _N + 4, 'fin_y': _N + 8, 'minv': _N + 12,
@@ -33,7 +33,8 @@ def pack(params) -> NDArray[np.float64]:  # noqa: ANN001 (SixDofParams; no impor
     flags = {'f_local': float(params.fin_model == 'local'),
              'f_newton': float(params.rigid_body == 'newton'),
              'f_consistent': float(params.crossflow == 'consistent'),
-             'f_flapping': float(params.flapping), 'mass': params.mass,
+             'f_flapping': float(params.flapping), 'f_kept': float(params.planes_kept),
+             'mass': params.mass,
              'n_strips': float(params.n_strips)}
     k = np.zeros(OFFSETS['end'])
     for i, name in enumerate(NAMES):
@@ -42,7 +43,7 @@ def pack(params) -> NDArray[np.float64]:  # noqa: ANN001 (SixDofParams; no impor
     k[OFFSETS['fin_x']:OFFSETS['fin_y']] = params.fin_x
     k[OFFSETS['fin_y']:OFFSETS['minv']] = params.fin_y
     k[OFFSETS['minv']:OFFSETS['share']] = np.linalg.inv(sixdof.mass_matrix(params)).reshape(-1)
-    if params.fin_model == 'local':
+    if params.fin_model == 'local' and not params.planes_kept:
         k[OFFSETS['share']:OFFSETS['end']] = sixdof._plane_share(params).reshape(-1)
     return k
 
@@ -161,7 +162,8 @@ def deriv(x: NDArray[np.float64], u: NDArray[np.float64], k: NDArray[np.float64]
     f_newton = k[107]
     f_consistent = k[108]
     f_flapping = k[109]
-    o_area = 110
+    f_kept = k[110]
+    o_area = k.shape[0] - 66
     o_x = o_area + 4
     o_y = o_area + 8
     o_minv = o_area + 12
@@ -255,13 +257,19 @@ def deriv(x: NDArray[np.float64], u: NDArray[np.float64], k: NDArray[np.float64]
     M -= zG * W * sth + xG * W * cth * cph
     N -= -xG * W * cth * sph - yG * W * sth
     # --- deflections (MSS sense) of fins 1..4: -s_i alpha_i (+ trim on 1, 4)
-    d0 = -x[12] + delta_t
+    trim = 0.0 if f_kept == 1.0 else delta_t
+    d0 = -x[12] + trim
     d1 = -x[13]
     d2 = x[14]
-    d3 = x[15] + delta_t
-    ds = 0.5 * (d0 + d3)
-    dbs = d1
-    dbp = d2
+    d3 = x[15] + trim
+    if f_kept == 1.0:  # the kept planes carry the trim, bow planes at zero
+        ds = delta_t
+        dbs = 0.0
+        dbp = 0.0
+    else:
+        ds = 0.5 * (d0 + d3)
+        dbs = d1
+        dbp = d2
     # --- propeller (npsauv.m)
     n_rad = n_rpm / 60.0 * 2.0 * math.pi
     prop = prop_ratio * n_rad / (uu + 1e-10)
@@ -309,7 +317,7 @@ def deriv(x: NDArray[np.float64], u: NDArray[np.float64], k: NDArray[np.float64]
             Z += fz
             K += yi * fz
             M -= xi * fz
-    else:
+    if f_local != 1.0 or f_kept == 1.0:
         Z += r2 * uu * uu * (Zds * ds + Zdb2 * dbs + Zdb2 * dbp)
         K += r3 * uu * uu * (Kdb2 * dbp + Kdb2 * dbs)
         M += r3 * uu * uu * (Mds * ds + Mdb2 * dbp + Mdb2 * dbs)

@@ -180,7 +180,7 @@ def test_rest_is_an_equilibrium():
     """At rest (neutral buoyancy, zero speed, no thrust, level): f = 0 exactly, and 100 s of
     RK4 leave the state unchanged to 1e-12."""
     x0 = s.state_vector(eta=[0, 0, 5, 0, 0, 0])
-    for p in (P, P_MSS, P.with_seed_fins()):
+    for p in (P, P_MSS, P.with_seed_fins(), P.with_seed_fins(keep_planes=False)):
         assert np.array_equal(s.f(0.0, x0, s.input_vector(), p), np.zeros(s.N_STATE))
         _, xs = s.simulate(p, x0, 100.0, 0.5, s.input_vector())
         assert np.abs(xs[-1] - x0).max() <= 1e-12
@@ -269,14 +269,16 @@ def test_linear_rows_agree_with_the_simplified_plant():
     assert np.linalg.norm(a[s.IX.W, ver] - av[0]) > 1.0 * np.linalg.norm(av[0])
 
 
-def test_seed_fins_replace_the_planes_share():
-    """with_seed_fins(): the planes' linear lift leaves the hull derivatives and the seed's
-    fins bring their own, so the roll damping dK/dp and the heave damping dZ/dw change by
-    exactly -U0 sum (k_seed - k_planes)_i y_i^2 and -U0 sum (k_seed - k_planes)_i, k = (rho/2)
-    S C_La (1e-6 relative, central differences)."""
-    ps = P.with_seed_fins()
+def test_seed_fins_replace_or_join_the_planes():
+    """with_seed_fins(keep_planes=False): the planes' linear lift leaves the hull derivatives
+    and the seed's fins bring their own, so dK/dp and dZ/dw change by exactly
+    -U0 sum (k_seed - k_planes)_i y_i^2 and -U0 sum (k_seed - k_planes)_i, k = (rho/2) S C_La.
+    keep_planes=True (the default): the planes stay and the fins add -U0 sum k_seed y^2 and
+    -U0 sum k_seed; the depth hold's trim then acts through npsauv.m's stern-plane terms,
+    Z = (rho/2) L^2 u^2 Z'ds delta_t, M = (rho/2) L^3 u^2 M'ds delta_t. 1e-6 relative
+    (central differences), 1e-8 for the trim (the propeller's epsilon term, Z'dsn and M'dsn
+    times epsilon ~ 1e-10 at the balance rpm, is not exactly zero)."""
     u0 = s.input_vector(rpm=N0)
-    dk = 0.5 * P.rho * (np.asarray(ps.fin_lift_area) - np.asarray(P.fin_lift_area))
     y = np.asarray(P.fin_y)
 
     def tau(p, nu):
@@ -284,11 +286,21 @@ def test_seed_fins_replace_the_planes_share():
         return g['hydro'] + g['fins']
 
     e = 1e-5
-    dkdp = [(tau(p, [U0, 0, 0, e, 0, 0])[3] - tau(p, [U0, 0, 0, -e, 0, 0])[3]) / (2 * e) for p in (ps, P)]
-    dzdw = [(tau(p, [U0, 0, e, 0, 0, 0])[2] - tau(p, [U0, 0, -e, 0, 0, 0])[2]) / (2 * e) for p in (ps, P)]
-    assert dkdp[0] - dkdp[1] == pytest.approx(-U0 * float(dk @ y ** 2), rel=1e-6)
-    assert dzdw[0] - dzdw[1] == pytest.approx(-U0 * float(dk.sum()), rel=1e-6)
-    assert dkdp[0] - dkdp[1] > 0.0  # the small fins damp roll less than the planes
+    for keep in (False, True):
+        ps = P.with_seed_fins(keep_planes=keep).validate()
+        dk = 0.5 * P.rho * (np.asarray(ps.fin_lift_area) - (0.0 if keep else np.asarray(P.fin_lift_area)))
+        dkdp = [(tau(p, [U0, 0, 0, e, 0, 0])[3] - tau(p, [U0, 0, 0, -e, 0, 0])[3]) / (2 * e) for p in (ps, P)]
+        dzdw = [(tau(p, [U0, 0, e, 0, 0, 0])[2] - tau(p, [U0, 0, -e, 0, 0, 0])[2]) / (2 * e) for p in (ps, P)]
+        assert dkdp[0] - dkdp[1] == pytest.approx(-U0 * float(dk @ y ** 2), rel=1e-6)
+        assert dzdw[0] - dzdw[1] == pytest.approx(-U0 * float(dk.sum()), rel=1e-6)
+    ps = P.with_seed_fins()
+    dt = math.radians(3.0)
+    g = s.generalised_forces(s.state_vector(nu=[U0, 0, 0, 0, 0, 0], delta_t=dt, rpm=N0), u0, ps)
+    assert g['fins'][2] == 0.0
+    assert g['control'][2] == pytest.approx(P.q(2) * U0 ** 2 * P.Zds * dt, rel=1e-8)
+    assert g['control'][4] == pytest.approx(P.q(3) * U0 ** 2 * P.Mds * dt, rel=1e-8)
+    with pytest.raises(PlantParamError, match=r'^SixDofParams\.planes_kept = true with fin_model'):
+        dataclasses.replace(P_MSS, planes_kept=True).validate()
 
 
 def test_local_lift_does_not_count_the_planes_twice():
@@ -462,6 +474,7 @@ def test_parameters_and_sources():
     np.testing.assert_allclose(P.fin_x, mss.x, rtol=1e-12)
     np.testing.assert_allclose(P.with_seed_fins().fin_lift_area, seed.lift_area, rtol=1e-12)
     assert P.with_seed_fins().fin_x == seed.x
+    assert P.with_seed_fins().planes_kept and not P.with_seed_fins(keep_planes=False).planes_kept
     assert (P.a1, P.a2) == pytest.approx((FinParams().a1, FinParams().a2), rel=1e-12)
     vp = VehicleParams()
     for name in ('Yv', 'Yr', 'Kp', 'Nr', 'Zw', 'Zq', 'Mqdot', 'Zwdot', 'Ix', 'zG', 'W'):
@@ -497,6 +510,7 @@ def test_compiled_kernel_equals_the_reference():
     from auv_plant import sixdof_jit as sj
     rng = np.random.default_rng(11)
     variants = (P, P_MSS, dataclasses.replace(P.with_seed_fins(), flapping=True),
+                P.with_seed_fins(keep_planes=False),
                 dataclasses.replace(P, rigid_body='mss', crossflow='mss'))
     for p in variants:
         k = sj.pack(p)
@@ -522,7 +536,7 @@ def test_compiled_kernel_equals_the_reference():
     # the stepper: compiled and reference SixDofPlant with both autopilots, 2 s in 50 ms periods
     runs = []
     for compiled in (True, False):
-        plant = s.SixDofPlant(P, x0=_cruise(eta=[0, 0, 6, 0.1, 0, 0]), h=0.01,
+        plant = s.SixDofPlant(P.with_seed_fins(), x0=_cruise(eta=[0, 0, 6, 0.1, 0, 0]), h=0.01,
                               heading=s.HeadingAutopilotParams(), psi_d=0.3,
                               depth=s.DepthHold(z_d=5.0), compiled=compiled)
         for _ in range(40):
