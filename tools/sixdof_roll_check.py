@@ -5,6 +5,8 @@ Two independent estimates of the fins-fixed (no stabiliser) roll and pitch varia
 - ``linear``: frequency domain. Per wave component: the complex Froude-Krylov + diffraction
   wrench and the fin orbital flow at the vehicle moving at U0, through
   (i w_e I - A)^-1 B of the linearised 6-DOF (``sixdof.jacobian``). No autopilots.
+- With ``--fins seed`` the NPS AUV II planes are kept (``with_seed_fins()``), and their lift
+  on the orbital flow is added to the hull wrench (``sixdof.kept_planes_flow_wrench``).
 - ``time``: time domain, the nonlinear 6-DOF (compiled RK4, h = 0.05 s, wrench and fin flow
   held over each step). The vehicle is at its actual pose, with the heading autopilot
   (psi_d = 0) and the depth hold (z_d = the depth). The variance is taken over
@@ -34,12 +36,12 @@ def _setup(args: argparse.Namespace):
     p = s.SixDofParams().with_seed_fins() if args.fins == 'seed' else s.SixDofParams()
     sea = sea_from_params(WaveParams(encounter_deg=args.encounter, nominal_depth=args.depth))
     fins = np.stack([p.fin_x, p.fin_y, np.zeros(4)], axis=1)
-    return p.validate(), sea, fins
+    return p.validate(), sea, fins, s.plane_positions(p)
 
 
 def linear(args: argparse.Namespace) -> tuple[float, float]:
     """(var roll, var pitch) in deg^2 from the linearised 6-DOF, component by component."""
-    p, sea, fins = _setup(args)
+    p, sea, fins, planes = _setup(args)
     n0 = s.propeller_rpm_for_speed(U0, p)
     a, b = s.jacobian(s.state_vector(eta=[0, 0, args.depth, 0, 0, 0], nu=[U0, 0, 0, 0, 0, 0], rpm=n0),
                       s.input_vector(rpm=n0), p)
@@ -53,7 +55,11 @@ def linear(args: argparse.Namespace) -> tuple[float, float]:
             eta = [U0 * t, 0.0, args.depth, 0.0, 0.0, 0.0]
             flow = (loads.flow_at(t, eta, fins).reshape(-1) if not args.no_fin_flow
                     else np.zeros(12))
-            return loads.wrench(t, eta), flow
+            wrench = loads.wrench(t, eta)
+            if p.planes_kept and not args.no_fin_flow:
+                wrench = wrench + s.kept_planes_flow_wrench([U0, 0, 0, 0, 0, 0],
+                                                            loads.flow_at(t, eta, planes), p)
+            return wrench, flow
 
         w0, f0 = at(0.0)
         w1, f1 = at(math.pi / (2.0 * we[i]))  # a quarter encounter period later
@@ -66,7 +72,7 @@ def linear(args: argparse.Namespace) -> tuple[float, float]:
 
 def time_domain(args: argparse.Namespace) -> tuple[float, float, dict[str, float]]:
     """(var roll, var pitch) in deg^2 and a few statistics from the nonlinear 6-DOF run."""
-    p, sea, fins = _setup(args)
+    p, sea, fins, planes = _setup(args)
     n0 = s.propeller_rpm_for_speed(U0, p)
     loads = FroudeKrylovLoads(sea, FKLoadParams.from_sixdof(p, n_axial=12))
     k = sj.pack(p)
@@ -79,6 +85,8 @@ def time_domain(args: argparse.Namespace) -> tuple[float, float, dict[str, float
         t = j * h
         tau = loads.wrench(t, x[:6])
         flow = loads.flow_at(t, x[:6], fins) if not args.no_fin_flow else np.zeros((4, 3))
+        if p.planes_kept and not args.no_fin_flow:
+            tau = tau + s.kept_planes_flow_wrench(x[6:12], loads.flow_at(t, x[:6], planes), p)
         rot = s._rot_and_t(x[3], x[4], x[5])[0]
         u = s.input_vector(
             delta_r=s.heading_autopilot(x[s.IX.PSI], x[s.IX.R], 0.0, heading),

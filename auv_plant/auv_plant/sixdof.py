@@ -77,6 +77,8 @@ __all__ = [
     'input_vector',
     'jacobian',
     'mass_matrix',
+    'kept_planes_flow_wrench',
+    'plane_positions',
     'propeller_rpm_for_speed',
     'rk4_step',
     'simulate',
@@ -410,6 +412,31 @@ def _plane_share(p: SixDofParams) -> NDArray[np.float64]:
         d[4] += -x * row
     d.setflags(write=False)
     return d
+
+
+def plane_positions(p: SixDofParams) -> NDArray[np.float64]:
+    """(4, 3) body positions (m) of MSS's four planes in fin order (stern starboard, bow
+    starboard, bow port, stern port): x = -L M'/Z', y = +-plane_span, z = 0."""
+    xs, xb = -p.L * p.Mds / p.Zds, -p.L * p.Mdb2 / p.Zdb2
+    y = p.plane_span
+    return np.array([[xs, y, 0.0], [xb, y, 0.0], [xb, -y, 0.0], [xs, -y, 0.0]])
+
+
+def kept_planes_flow_wrench(nu: ArrayLike, v_flow_planes: ArrayLike, p: SixDofParams) -> NDArray[np.float64]:
+    """(6,) the extra lift of MSS's planes on an external (orbital) flow when they are kept
+    (``planes_kept``): their lift on the vehicle's own motion is inside the hull derivatives,
+    their lift on the water's motion is not. Linear, as those derivatives: per plane
+    Fz = (rho/2) (S C_La) u w_f with u the surge and w_f the flow's z at the plane (body,
+    m/s); the flow's x part is second order and left out. Add it to tau_ext; zero unless
+    ``planes_kept``."""
+    if not p.planes_kept:
+        return np.zeros(6)
+    u = float(np.asarray(nu, dtype=float)[0])
+    vf = np.asarray(v_flow_planes, dtype=float).reshape(4, 3)
+    k = 0.5 * p.rho * p.L ** 2 * np.array([abs(p.Zds) / 2, abs(p.Zdb2), abs(p.Zdb2), abs(p.Zds) / 2])
+    fz = k * u * vf[:, 2]
+    r = plane_positions(p)
+    return np.array([0.0, 0.0, fz.sum(), float(r[:, 1] @ fz), -float(r[:, 0] @ fz), 0.0])
 
 
 def propeller_rpm_for_speed(u: float, p: SixDofParams | None = None) -> float:

@@ -544,3 +544,18 @@ def test_compiled_kernel_equals_the_reference():
                        v_flow=np.tile([0.0, 0.1, -0.05], 4), tc=0.05)
         runs.append(plant.x)
     np.testing.assert_allclose(runs[0], runs[1], rtol=0, atol=1e-11 * np.abs(runs[1]).max())
+
+
+def test_kept_planes_see_the_orbital_flow_like_the_fins():
+    """kept_planes_flow_wrench (the kept planes' lift on an external flow) against the default
+    vehicle, whose fins are the planes, in the same small flow (w_f = +-1e-4 m/s, different
+    at each plane): Z, K, M agree to 1e-6 relative (the fins' lift is exact in the angle,
+    the kept planes' linear); zero when the planes are not kept."""
+    flow = np.array([[0, 0, 1e-4], [0, 0, -0.5e-4], [0, 0, 0.8e-4], [0, 0, -1e-4]])
+    g = s.generalised_forces(_cruise(), s.input_vector(rpm=N0, v_flow=flow), P)['fins']
+    ps = P.with_seed_fins()
+    assert np.allclose(s.plane_positions(ps), np.stack([P.fin_x, P.fin_y, np.zeros(4)], axis=1))
+    w = s.kept_planes_flow_wrench([U0, 0, 0, 0, 0, 0], flow, ps)
+    np.testing.assert_allclose(w[2:5], g[2:5], rtol=1e-6)
+    assert np.abs(g[2:5]).min() > 0.0
+    assert not np.any(s.kept_planes_flow_wrench([U0, 0, 0, 0, 0, 0], flow, P))
