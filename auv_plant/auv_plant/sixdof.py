@@ -39,6 +39,10 @@ linear part of the planes' lift on the vehicle's own motion is already inside MS
 derivatives (Zw, Zq, Mw, Mq, Kp ...); it is taken out of them once (``_plane_share``) so
 that the linearised 6-DOF is MSS's exactly, and the local angle of attack replaces it. With
 ``fin_model='mss'`` the planes are MSS's literal control terms (deflection only, u^2).
+``planes_kept`` (``with_seed_fins()``): the planes stay as MSS's terms (their motion lift in
+the derivatives, the trim through Z'ds, M'ds, their orbital lift by
+``kept_planes_flow_wrench`` in tau_ext) and fins 1..4 are extra surfaces lifting as above.
+The compiled twin is ``auv_plant.sixdof_jit`` (equal to 1e-12).
 
 Two readings: ``rigid_body='newton'`` (default) writes the rigid-body Coriolis terms from
 Newton-Euler; ``'mss'`` keeps npsauv.m's signs of the heave term m(v p - u q ...) and of the
