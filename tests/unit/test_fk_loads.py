@@ -123,3 +123,30 @@ def test_uncontrolled_roll_is_within_a_factor_two_of_the_sway_coupling_estimate(
         args = argparse.Namespace(depth=5.0, encounter=90.0, fins='mss', no_fin_flow=no_flow)
         var_roll, _ = mod.linear(args)
         assert lo <= var_roll <= hi, (no_flow, var_roll)
+
+
+def test_existing_compiled_loads_reproduce_it_when_configured():
+    """The integration path needs no new kernel: auv_waves.loads.HullWaveLoads (compiled,
+    ~5 us) with C_D = C_D_axial = 0, C_M = 1 + C_at, C_M_axial = 1 + C_ax, no relative
+    acceleration, cross-product arms and the actual depth gives the same wrench as
+    FroudeKrylovLoads.from_sixdof at level attitude (the old loads keep the hull grid at the
+    nominal orientation; linear theory): 1e-9 of the largest component, 45/90/135 deg,
+    along the moving vehicle's track."""
+    from auv_waves.loads import HullWaveLoads
+    from auv_waves.params import DepthReference, MomentArms, PhaseReference, WaveParams
+    from auv_waves.sea import sea_from_params
+
+    fk = FKLoadParams.from_sixdof(sixdof.SixDofParams())
+    for enc in (45.0, 90.0, 135.0):
+        wp = WaveParams(encounter_deg=enc, C_D=0.0, C_D_axial=0.0, C_M=1 + fk.C_at,
+                        C_M_axial=1 + fk.C_ax, relative_acceleration=False,
+                        relative_velocity=False, moment_arms=MomentArms.CROSS_PRODUCT,
+                        depth_reference=DepthReference.ACTUAL,
+                        phase_reference=PhaseReference.ODOMETRY)
+        old = HullWaveLoads(wp, 0.001)
+        new = FroudeKrylovLoads(sea_from_params(wp), fk)
+        for t in np.linspace(0.0, 40.0, 11):
+            eta = [1.832 * t, 0.3, 5.0 + 0.1 * math.sin(t), 0.0, 0.0, 0.0]
+            a = old.wrench(t, eta, [1.832, 0.1, -0.05, 0.02, 0.01, 0.0], np.ones(6))
+            b = new.wrench(t, eta)
+            assert np.abs(a - b).max() <= 1e-9 * np.abs(b).max()
