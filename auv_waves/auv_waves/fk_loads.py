@@ -17,7 +17,7 @@ acceleration a_W(t, p) of the linear sea (``LongCrestedSea``) written in body ax
 - Diffraction (G. I. Taylor; slender-body strip theory): the flow that the body deflects adds
   m_a(x) a_W per unit length, with m_a(x) = C_a rho A(x). The coefficients come once from the
   plant's added mass: C_at = -(rho/2) L^3 Y'vdot / (rho V) and C_ax = -(rho/2) L^3 X'udot /
-  (rho V) (``from_sixdof``). With the defaults that is 1.049 (a circular section has exactly
+  (rho V) (``from_sixdof``). With the defaults that is 1.050 (a circular section has exactly
   1) and 0.145. MSS's heave added mass Z'wdot is 4.4 times its Y'vdot, because it includes
   the planes. That surplus acts at the planes, not along the hull, so it is not spread over
   the hull here (docs/sixdof.md section 7).

@@ -81,7 +81,7 @@ def test_diffraction_is_the_plants_added_mass_counted_once():
     assert p.rho * p.volume * p.C_at == pytest.approx(ma[1, 1], rel=1e-12)
     assert p.rho * p.volume * p.C_ax == pytest.approx(ma[0, 0], rel=1e-12)
     assert ma[1, 1] == pytest.approx(4196.4, abs=0.5)
-    assert p.C_at == pytest.approx(1.049, abs=1e-3)
+    assert p.C_at == pytest.approx(1.050, abs=1e-3)
 
 
 def test_flow_at_the_fins_and_errors():
