@@ -15,6 +15,7 @@ Two independent estimates of the fins-fixed (no stabiliser) roll and pitch varia
 Usage: python tools/sixdof_roll_check.py {linear|time} [--depth 5] [--encounter 90]
        [--fins mss|seed] [--no-fin-flow] [--duration 300] [--transient 50]
 """
+
 from __future__ import annotations
 
 import argparse
@@ -43,8 +44,9 @@ def linear(args: argparse.Namespace) -> tuple[float, float]:
     """(var roll, var pitch) in deg^2 from the linearised 6-DOF, component by component."""
     p, sea, fins, planes = _setup(args)
     n0 = s.propeller_rpm_for_speed(U0, p)
-    a, b = s.jacobian(s.state_vector(eta=[0, 0, args.depth, 0, 0, 0], nu=[U0, 0, 0, 0, 0, 0], rpm=n0),
-                      s.input_vector(rpm=n0), p)
+    a, b = s.jacobian(
+        s.state_vector(eta=[0, 0, args.depth, 0, 0, 0], nu=[U0, 0, 0, 0, 0, 0], rpm=n0), s.input_vector(rpm=n0), p
+    )
     we = sea.encounter_frequency(U0, math.radians(args.encounter))
     var_r = var_p = 0.0
     for i in range(sea.n_components):
@@ -53,12 +55,10 @@ def linear(args: argparse.Namespace) -> tuple[float, float]:
 
         def at(t: float) -> tuple[np.ndarray, np.ndarray]:
             eta = [U0 * t, 0.0, args.depth, 0.0, 0.0, 0.0]
-            flow = (loads.flow_at(t, eta, fins).reshape(-1) if not args.no_fin_flow
-                    else np.zeros(12))
+            flow = loads.flow_at(t, eta, fins).reshape(-1) if not args.no_fin_flow else np.zeros(12)
             wrench = loads.wrench(t, eta)
             if p.planes_kept and not args.no_fin_flow:
-                wrench = wrench + s.kept_planes_flow_wrench([U0, 0, 0, 0, 0, 0],
-                                                            loads.flow_at(t, eta, planes), p)
+                wrench = wrench + s.kept_planes_flow_wrench([U0, 0, 0, 0, 0, 0], loads.flow_at(t, eta, planes), p)
             return wrench, flow
 
         w0, f0 = at(0.0)
@@ -91,15 +91,20 @@ def time_domain(args: argparse.Namespace) -> tuple[float, float, dict[str, float
         u = s.input_vector(
             delta_r=s.heading_autopilot(x[s.IX.PSI], x[s.IX.R], 0.0, heading),
             delta_t=depth_hold.step(x[s.IX.D], x[s.IX.THETA], x[s.IX.Q], h, float(rot[2] @ x[6:9])),
-            rpm=n0, tau_ext=tau, v_flow=flow)
+            rpm=n0,
+            tau_ext=tau,
+            v_flow=flow,
+        )
         sj.rk4(x, u, h, k, 1)
         rec[j] = x
-    sel = rec[int(round(args.transient / h)):]
-    stats = {'depth_min': float(sel[:, s.IX.D].min()), 'depth_max': float(sel[:, s.IX.D].max()),
-             'psi_std_deg': float(np.degrees(sel[:, s.IX.PSI]).std()),
-             'u_mean': float(sel[:, s.IX.U].mean())}
-    return (float(np.var(np.degrees(sel[:, s.IX.PHI]))), float(np.var(np.degrees(sel[:, s.IX.THETA]))),
-            stats)
+    sel = rec[int(round(args.transient / h)) :]
+    stats = {
+        'depth_min': float(sel[:, s.IX.D].min()),
+        'depth_max': float(sel[:, s.IX.D].max()),
+        'psi_std_deg': float(np.degrees(sel[:, s.IX.PSI]).std()),
+        'u_mean': float(sel[:, s.IX.U].mean()),
+    }
+    return (float(np.var(np.degrees(sel[:, s.IX.PHI]))), float(np.var(np.degrees(sel[:, s.IX.THETA]))), stats)
 
 
 def main() -> None:
@@ -113,17 +118,20 @@ def main() -> None:
     ap.add_argument('--transient', type=float, default=50.0)
     args = ap.parse_args()
     t0 = time.perf_counter()
-    label = (f'{args.mode}: {args.depth:g} m, {args.encounter:g} deg, fins {args.fins}, '
-             f'fin flow {"off" if args.no_fin_flow else "on"}')
+    label = (
+        f'{args.mode}: {args.depth:g} m, {args.encounter:g} deg, fins {args.fins}, '
+        f'fin flow {"off" if args.no_fin_flow else "on"}'
+    )
     if args.mode == 'linear':
         vr, vp = linear(args)
-        print(f'{label}: var roll {vr:.4f} deg^2, var pitch {vp:.4f} deg^2 '
-              f'({time.perf_counter() - t0:.0f} s)')
+        print(f'{label}: var roll {vr:.4f} deg^2, var pitch {vp:.4f} deg^2 ({time.perf_counter() - t0:.0f} s)')
     else:
         vr, vp, st = time_domain(args)
-        print(f'{label}: var roll {vr:.4f} deg^2, var pitch {vp:.4f} deg^2; depth '
-              f'{st["depth_min"]:.2f}..{st["depth_max"]:.2f} m, psi std {st["psi_std_deg"]:.2f} deg, '
-              f'mean u {st["u_mean"]:.3f} m/s ({time.perf_counter() - t0:.0f} s)')
+        print(
+            f'{label}: var roll {vr:.4f} deg^2, var pitch {vp:.4f} deg^2; depth '
+            f'{st["depth_min"]:.2f}..{st["depth_max"]:.2f} m, psi std {st["psi_std_deg"]:.2f} deg, '
+            f'mean u {st["u_mean"]:.3f} m/s ({time.perf_counter() - t0:.0f} s)'
+        )
 
 
 if __name__ == '__main__':

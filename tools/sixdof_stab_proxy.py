@@ -59,16 +59,23 @@ def main() -> None:
         om_cmd = np.clip((a_cmd - x[12:16]) / 0.2, -1.0, 1.0)
         rot = s._rot_and_t(x[3], x[4], x[5])[0]
         trim = depth_hold.step(x[2], x[4], x[10], h, float(rot[2] @ x[6:9])) if dh_on else 0.0
-        u = s.input_vector(omegadot=(om_cmd - x[16:20]) / h,
-                           delta_r=s.heading_autopilot(x[5], x[11], 0.0, heading), delta_t=trim,
-                           rpm=n0, tau_ext=tau, v_flow=flow)
+        u = s.input_vector(
+            omegadot=(om_cmd - x[16:20]) / h,
+            delta_r=s.heading_autopilot(x[5], x[11], 0.0, heading),
+            delta_t=trim,
+            rpm=n0,
+            tau_ext=tau,
+            v_flow=flow,
+        )
         sj.rk4(x, u, h, k, 1)
         rec[j] = x
-    sel = rec[int(50 / h):]
-    print(f'{fins_mode} stabiliser {stab_on} depth hold {dh_on}: roll var '
-          f'{np.var(np.degrees(sel[:, 3])):.4f}, pitch var {np.var(np.degrees(sel[:, 4])):.4f} deg^2; '
-          f'depth at 50 s {rec[int(50 / h) - 1, 2]:.2f} m, range {sel[:, 2].min():.2f}..{sel[:, 2].max():.2f} m; '
-          f'max |alpha| {np.degrees(np.abs(sel[:, 12:16]).max()):.1f} deg')
+    sel = rec[int(50 / h) :]
+    print(
+        f'{fins_mode} stabiliser {stab_on} depth hold {dh_on}: roll var '
+        f'{np.var(np.degrees(sel[:, 3])):.4f}, pitch var {np.var(np.degrees(sel[:, 4])):.4f} deg^2; '
+        f'depth at 50 s {rec[int(50 / h) - 1, 2]:.2f} m, range {sel[:, 2].min():.2f}..{sel[:, 2].max():.2f} m; '
+        f'max |alpha| {np.degrees(np.abs(sel[:, 12:16]).max()):.1f} deg'
+    )
 
 
 if __name__ == '__main__':

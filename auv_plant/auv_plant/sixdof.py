@@ -61,8 +61,9 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from auv_io.spec import check_fields, param
-from auv_plant.params import PlantInputError, PlantParamError, check_named_fields
+from auv_core.spec import check_fields, param
+from auv_core.vehicle import check_named_fields
+from auv_plant.errors import PlantInputError, PlantParamError
 
 __all__ = [
     'DepthHold',
@@ -127,7 +128,7 @@ def _nd(value: float, scale: str, doc: str) -> float:
 
 
 # Whicker & Fehlner (1958) lift slope of the seed's fin (chord 0.5 m, span 0.25 m), as
-# auv_plant.fin_lift.FinLiftParams.seed_fins (tests/unit/test_sixdof.py checks they agree).
+# auv_core.fin_lift.FinLiftParams.seed_fins (tests/unit/test_sixdof.py checks they agree).
 _AR_SEED = 0.25 ** 2 / (0.5 * 0.25)
 _SCLA_SEED = 0.5 * 0.25 * 1.8 * math.pi * _AR_SEED / (1.8 + math.sqrt(_AR_SEED ** 2 + 4.0))
 
@@ -308,13 +309,13 @@ class SixDofParams:
                               "linear lift taken out of the hull derivatives)",
                               source='ASSUMPTION: the seed\'s l_f = 0.625 m')
     flapping: bool = param(False, doc="add the seed's flapping force s_i (a1 w|w| + a2 wdot) cos(alpha) "
-                           'on fins 1..4', source='seed [14]-[17]; auv_plant.fins')
+                           'on fins 1..4', source='seed [14]-[17]; auv_core.fins')
     a1: float = param(5.021815999348958, unit='kg m', low=0.0,
-                      doc='flapping drag coefficient a1 [15]', source='auv_plant.fins.FinParams() '
+                      doc='flapping drag coefficient a1 [15]', source='auv_core.fins.FinParams() '
                       'defaults (seed fin, flat-plate Cd and k)')
     a2: float = param(2.380508085680332, unit='kg m', low=0.0,
                       doc='flapping added-inertia coefficient a2 = J/d [16]',
-                      source='auv_plant.fins.FinParams() defaults')
+                      source='auv_core.fins.FinParams() defaults')
     rigid_body: str = param('newton', choices=('newton', 'mss'),
                             doc="rigid-body Coriolis terms: 'newton' (Newton-Euler) or 'mss' "
                             "(npsauv.m's signs of m(vp - uq ...) in Z and (Iz - Ix) p r in M)",
@@ -340,7 +341,7 @@ class SixDofParams:
             if not (isinstance(v, tuple) and len(v) == 4):
                 raise PlantParamError(f'SixDofParams.{name} = {v!r}: allowed a tuple of 4 numbers '
                                       '(fins 1..4)')
-        check_named_fields(self)
+        check_named_fields(self, error=PlantParamError)
         if self.planes_kept and self.fin_model != 'local':
             raise PlantParamError(f'SixDofParams.planes_kept = true with fin_model = {self.fin_model!r}: '
                                   "allowed only with fin_model 'local'")
@@ -391,7 +392,7 @@ def mass_matrix(p: SixDofParams) -> NDArray[np.float64]:
 
 @functools.lru_cache(maxsize=64)
 def _minv(p: SixDofParams) -> NDArray[np.float64]:
-    out = np.linalg.inv(_mass_matrix(p))
+    out = np.asarray(np.linalg.inv(_mass_matrix(p)), dtype=np.float64)
     out.setflags(write=False)
     return out
 
@@ -727,8 +728,8 @@ def state_vector(*, eta: FloatVector | None = None, nu: FloatVector | None = Non
     return x
 
 
-def input_vector(*, omegadot: FloatVector | None = None, delta_r: float = 0.0,
-                 delta_t: float = 0.0, rpm: float = 0.0, tau_ext: FloatVector | None = None,
+def input_vector(*, omegadot: ArrayLike | None = None, delta_r: float = 0.0,
+                 delta_t: float = 0.0, rpm: float = 0.0, tau_ext: ArrayLike | None = None,
                  v_flow: ArrayLike | None = None) -> NDArray[np.float64]:
     """The (25,) input from its parts (zeros by default; v_flow (4, 3) or (12,))."""
     u = np.zeros(N_INPUT)
@@ -868,11 +869,16 @@ def simulate(params: SixDofParams, x0: ArrayLike, t_end: float, h: float,
         raise PlantInputError(f't_end = {t_end!r} s: must be a whole number >= 1 of h = {h!r} s')
     xs = np.empty((n + 1, N_STATE))
     xs[0] = np.asarray(x0, dtype=float)
-    held = None if callable(inputs) else np.asarray(inputs, dtype=float)
-    for k in range(n):
-        uk = held if held is not None else np.asarray(inputs(k * h, xs[k]), dtype=float)
-        xs[k + 1] = rk4_step(xs[k], uk, h, params, k * h)
-    return h * np.arange(n + 1), xs
+    if callable(inputs):
+        fn = inputs
+        for k in range(n):
+            xs[k + 1] = rk4_step(xs[k], np.asarray(fn(k * h, xs[k]), dtype=float), h, params, k * h)
+    else:
+        held = np.asarray(inputs, dtype=float)
+        for k in range(n):
+            xs[k + 1] = rk4_step(xs[k], held, h, params, k * h)
+    times: NDArray[np.float64] = h * np.arange(n + 1, dtype=float)
+    return times, xs
 
 
 class SixDofPlant:
@@ -881,14 +887,14 @@ class SixDofPlant:
     with the fins' rate ramped to the command over the period (the ideal actuator of
     ``model.Plant``: omegadot = (omega_cmd - omega) / tc), the wave wrench and flow held, and
     the heading autopilot and depth hold (if given) sampled at the start of the period.
-    ``compiled`` (default: ``auv_io.jit.COMPILED``) steps with ``sixdof_jit.rk4`` (~7 us per
+    ``compiled`` (default: ``auv_core.jit.COMPILED``) steps with ``sixdof_jit.rk4`` (~7 us per
     RK4 step), otherwise with ``rk4_step`` (~1.6 ms); they agree to 1e-12 (tested)."""
 
     def __init__(self, params: SixDofParams | None = None, *, x0: ArrayLike | None = None,
                  h: float = 1e-3, heading: HeadingAutopilotParams | None = None,
                  psi_d: float = 0.0, depth: DepthHold | None = None, rpm: float | None = None,
                  compiled: bool | None = None) -> None:
-        from auv_io.jit import COMPILED
+        from auv_core.jit import COMPILED
         self.params = (params or SixDofParams()).validate()
         self.compiled = COMPILED if compiled is None else bool(compiled)
         if self.compiled:

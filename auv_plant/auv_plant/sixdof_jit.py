@@ -15,7 +15,7 @@ import math
 import numpy as np
 from numpy.typing import NDArray
 
-from auv_io.jit import njit
+from auv_core.jit import njit
 
 __all__ = ['NAMES', 'OFFSETS', 'deriv', 'pack', 'rk4']
 

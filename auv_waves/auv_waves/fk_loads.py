@@ -30,11 +30,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from auv_io.spec import check_fields, param
+from auv_core.spec import check_fields, param
 
 from .hull import HullGeometry, volume_quadrature
 from .params import WaveInputError, WaveParamError
@@ -87,13 +88,12 @@ class FKLoadParams:
         return HullGeometry(R=self.R, L=self.L).volume
 
     @staticmethod
-    def from_sixdof(p: object, **kw: float) -> FKLoadParams:
+    def from_sixdof(p: Any, **kw: Any) -> FKLoadParams:
         """Diffraction coefficients from a ``SixDofParams``' own added mass (counted once)."""
         base = FKLoadParams(**kw)
-        rho_v = p.rho * base.volume  # type: ignore[attr-defined]
-        r3 = 0.5 * p.rho * p.L ** 3  # type: ignore[attr-defined]
-        return FKLoadParams(**{**kw, 'rho': p.rho, 'C_at': -r3 * p.Yvdot / rho_v,  # type: ignore[attr-defined]
-                               'C_ax': -r3 * p.Xudot / rho_v})  # type: ignore[attr-defined]
+        rho_v = p.rho * base.volume
+        r3 = 0.5 * p.rho * p.L**3
+        return FKLoadParams(**{**kw, 'rho': p.rho, 'C_at': -r3 * p.Yvdot / rho_v, 'C_ax': -r3 * p.Xudot / rho_v})
 
 
 class FroudeKrylovLoads:

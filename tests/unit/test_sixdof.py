@@ -10,10 +10,11 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from auv_plant import sixdof as s
-from auv_plant.fin_lift import FinLiftParams
-from auv_plant.fins import FinParams
+from auv_core.fin_lift import FinLiftParams
+from auv_core.fins import FinParams
+from auv_core.vehicle import VehicleParams
+from auv_plant.errors import PlantParamError
 from auv_plant.model import linearised_lateral, linearised_vertical
-from auv_plant.params import PlantParamError, VehicleParams
 
 U0 = 1.832
 N0 = s.propeller_rpm_for_speed(U0)
