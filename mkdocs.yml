@@ -100,6 +100,7 @@ nav:
       - Statistics, plots and replay: explanation/analysis.md
       - Controller findings: explanation/controller_findings.md
       - The realistic vehicle: explanation/realistic-vehicle.md
+      - The 6-DOF NPS AUV II plant: explanation/sixdof.md
       - The wave-free law (observer_smc): explanation/observer_smc.md
       - Realism sensitivity: explanation/sensitivity.md
       - Performance bounds: explanation/bounds.md

@@ -1,4 +1,4 @@
-"""Uncontrolled roll and pitch of the 6-DOF NPS AUV II in the paper's sea (docs/sixdof.md 7).
+"""Uncontrolled roll and pitch of the 6-DOF NPS AUV II in the paper's sea (docs/explanation/sixdof.md 7).
 
 Two independent estimates of the fins-fixed (no stabiliser) roll and pitch variance:
 

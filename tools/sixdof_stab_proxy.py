@@ -1,4 +1,4 @@
-"""Proxy stabiliser with the depth hold on the 6-DOF (docs/sixdof.md section 5).
+"""Proxy stabiliser with the depth hold on the 6-DOF (docs/explanation/sixdof.md section 5).
 
 A PD stabiliser (not a shipped law) on roll and pitch through the four fins,
 K_d = -(6500 phi + 5000 p), M_d = -(20000 theta + 30000 q), allocated by pseudo-inverse on

@@ -4,7 +4,7 @@ A second vehicle core beside the seed's simplified plant (``auv_plant.model``). 
 no rclpy. Frames and layouts of ``docs/conventions.md``: earth NED, body FRD, origin at the
 centre of buoyancy at mid-length, Euler angles ZYX; fins 1..4 numbered and signed as there
 (1 stern starboard, 2 bow starboard, 3 bow port, 4 stern port; mounting signs s = +1, +1,
--1, -1). The equations, their sources and every deviation from MSS are in ``docs/sixdof.md``.
+-1, -1). The equations, their sources and every deviation from MSS are in ``docs/explanation/sixdof.md``.
 
 State x (23,), the simplified plant's 20 first:
 
@@ -46,7 +46,7 @@ The compiled twin is ``auv_plant.sixdof_jit`` (equal to 1e-12).
 
 Two readings: ``rigid_body='newton'`` (default) writes the rigid-body Coriolis terms from
 Newton-Euler; ``'mss'`` keeps npsauv.m's signs of the heave term m(v p - u q ...) and of the
-pitch term (Iz - Ix) p r, which are opposite to Newton-Euler (docs/sixdof.md section 2).
+pitch term (Iz - Ix) p r, which are opposite to Newton-Euler (docs/explanation/sixdof.md section 2).
 ``crossflow='consistent'`` (default) integrates the pitch cross-flow moment on w - x q
 (the local heave velocity, as MSS's heave force does); ``'mss'`` keeps npsauv.m's w + x q.
 """
@@ -285,7 +285,7 @@ class SixDofParams:
     fin_model: str = param('local', choices=('local', 'mss'),
                            doc="planes' lift: 'local' (each surface on its local angle of attack, "
                            "orbital flow included) or 'mss' (npsauv.m's deflection terms only)",
-                           source='issue 23; docs/sixdof.md section 3')
+                           source='issue 23; docs/explanation/sixdof.md section 3')
     fin_lift_area: tuple[float, float, float, float] = param(
         (5.3 ** 2 * 7.3e-2 / 2, 5.3 ** 2 * 1.3e-2, 5.3 ** 2 * 1.3e-2, 5.3 ** 2 * 7.3e-2 / 2),
         unit='m^2/rad', low=0.0, high=10.0,
@@ -303,7 +303,7 @@ class SixDofParams:
     planes_kept: bool = param(False, doc="True: MSS's planes stay on the vehicle (their lift inside the "
                               "hull derivatives, the depth hold's trim on them through npsauv.m's "
                               "stern-plane terms) and fins 1..4 are extra surfaces; False: fins 1..4 "
-                              "are the planes", source='docs/sixdof.md section 3')
+                              "are the planes", source='docs/explanation/sixdof.md section 3')
     plane_span: float = param(0.625, unit='m', low=0.0, high=3.0,
                               doc="span position of MSS's planes in their share of Kp, Kr (the "
                               "linear lift taken out of the hull derivatives)",
@@ -319,10 +319,10 @@ class SixDofParams:
     rigid_body: str = param('newton', choices=('newton', 'mss'),
                             doc="rigid-body Coriolis terms: 'newton' (Newton-Euler) or 'mss' "
                             "(npsauv.m's signs of m(vp - uq ...) in Z and (Iz - Ix) p r in M)",
-                            source='docs/sixdof.md section 2')
+                            source='docs/explanation/sixdof.md section 2')
     crossflow: str = param('consistent', choices=('consistent', 'mss'),
                            doc="pitch cross-flow moment on w - x q ('consistent') or npsauv.m's "
-                           "w + x q ('mss')", source='docs/sixdof.md section 2')
+                           "w + x q ('mss')", source='docs/explanation/sixdof.md section 2')
 
     # ------------------------------------------------------------------ derived
     @property
@@ -787,7 +787,7 @@ class HeadingAutopilotParams:
                       source='ASSUMPTION: yaw stiffness kp r3 U0^2 |Ndr| = 3.3 kN m/rad, '
                       'omega_n ~ 0.4 rad/s with Iz + added inertia 2.1e4 kg m^2')
     kd: float = param(1.0, unit='s', low=0.0, high=50.0, doc='yaw-rate gain',
-                      source='ASSUMPTION: docs/sixdof.md section 5')
+                      source='ASSUMPTION: docs/explanation/sixdof.md section 5')
     delta_max: float = param(math.radians(20.0), unit='rad', low=0.0, low_open=True, high=0.8,
                              doc='rudder limit', source=_SRC + ': 20 deg')
 
@@ -814,9 +814,9 @@ class DepthHoldParams:
 
     kz: float = param(0.03, unit='rad/m', low=0.0, high=1.0, doc='depth gain of theta_d',
                       source='ASSUMPTION: depth loop ~ kz U0 = 0.055 rad/s, far below the '
-                      'wave band (docs/sixdof.md section 5)')
+                      'wave band (docs/explanation/sixdof.md section 5)')
     kzdot: float = param(0.3, unit='rad s/m', low=0.0, high=10.0, doc='depth-rate gain of theta_d',
-                         source='ASSUMPTION: damps the depth loop (docs/sixdof.md section 5)')
+                         source='ASSUMPTION: damps the depth loop (docs/explanation/sixdof.md section 5)')
     ki: float = param(0.0002, unit='rad/(m s)', low=0.0, high=1.0, doc='depth integral gain',
                       source='ASSUMPTION: ki/kz << kz U0, no integral overshoot')
     theta_max: float = param(math.radians(10.0), unit='rad', low=0.0, low_open=True, high=0.8,

@@ -1,5 +1,5 @@
 """Wave loads on the hull for a plant that carries its own added mass: Froude-Krylov plus
-diffraction, with the moment taken as a cross product (issue 23; docs/sixdof.md section 7).
+diffraction, with the moment taken as a cross product (issue 23; docs/explanation/sixdof.md section 7).
 
 The seed's loads (``auv_waves.loads``) act on the relative acceleration, C_M rho (a_W - a).
 A plant whose mass matrix already holds the hull's added mass (the 6-DOF, ``auv_plant.sixdof``)
@@ -20,7 +20,7 @@ acceleration a_W(t, p) of the linear sea (``LongCrestedSea``) written in body ax
   (rho V) (``from_sixdof``). With the defaults that is 1.050 (a circular section has exactly
   1) and 0.145. MSS's heave added mass Z'wdot is 4.4 times its Y'vdot, because it includes
   the planes. That surplus acts at the planes, not along the hull, so it is not spread over
-  the hull here (docs/sixdof.md section 7).
+  the hull here (docs/explanation/sixdof.md section 7).
 - No drag on the orbital velocity (second order at these amplitudes; the plant's cross-flow
   drag uses the body's velocity).
 

@@ -1,5 +1,5 @@
 """The 6-DOF NPS AUV II core (auv_plant.sixdof) against second implementations, analytic
-results and invariants. Tolerances are stated in each test; docs/sixdof.md has the tables."""
+results and invariants. Tolerances are stated in each test; docs/explanation/sixdof.md has the tables."""
 from __future__ import annotations
 
 import dataclasses
@@ -226,7 +226,7 @@ def _inviscid(p: s.SixDofParams) -> s.SixDofParams:
 def test_rigid_body_terms_do_no_work():
     """With every damping coefficient zero, Newton-Euler's rigid-body Coriolis terms do no
     work: nu . tau = 0 to 1e-9 of |nu||tau| at random states. npsauv.m's signs (rigid_body
-    'mss') do work: the same power is >= 1e-3 of |nu||tau| at some state (docs/sixdof.md 2)."""
+    'mss') do work: the same power is >= 1e-3 of |nu||tau| at some state (docs/explanation/sixdof.md 2)."""
     rng = np.random.default_rng(7)
     worst_newton, worst_mss = 0.0, 0.0
     for p_ in (P, P_MSS):
