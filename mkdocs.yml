@@ -78,7 +78,9 @@ nav:
       - Add a control law: how-to/add-a-law.md
       - Drive a real vehicle: how-to/drive-a-real-vehicle.md
       - Run a sweep on a cluster: how-to/sweep-on-a-cluster.md
+      - Secure a cluster (TLS): how-to/secure-a-cluster.md
       - Watch a run live: how-to/watch-live.md
+      - Which live viewers connect: how-to/live-viewers.md
       - Replay a bag: how-to/replay-a-bag.md
   - Reference:
       - reference/index.md

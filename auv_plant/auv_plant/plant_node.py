@@ -50,7 +50,8 @@ from auv_io.contract import FIN_NAMES, QOS_LOCKSTEP, TOPICS
 from auv_io.errors import ParamError, StartupError
 from auv_io.lifecycle import run_node, stop_requested
 from auv_io.params import declare, declare_field, parse_counts
-from auv_io.spin import LeanSpinner, StampClock, wait_for_matches
+from auv_io.spin import LeanSpinner, StampClock, WaitReporter, wait_for_matches
+from auv_io.status import status
 
 __all__ = ['PlantNode', 'main']
 
@@ -231,7 +232,12 @@ class PlantNode:
         need_cmd, need_w = self.wait_cmd, self.wait_waves
         deadline = time.monotonic() + (self.startup_timeout if t_ns == 0 else self.lockstep_timeout)
         spin = self.spinner.spin_once
+        report = WaitReporter(self.node) if t_ns == 0 else None  # the first step: say what it waits for
         while (need_cmd and t_ns not in self._cmd) or (need_w and t_ns not in self._wrench):
+            if report is not None:
+                report(lambda: 'the first ' + ' and '.join(n for n, need, box in (
+                    ('/auv/fins/cmd', need_cmd, self._cmd), ('/waves/wrench', need_w, self._wrench))
+                    if need and t_ns not in box) + f' (stamped t = 0, start-up timeout {self.startup_timeout:g} s)')
             left = deadline - time.monotonic()
             if left <= 0.0:
                 missing = [name for name, need, box in (('/auv/fins/cmd', need_cmd, self._cmd),
@@ -289,18 +295,17 @@ class PlantNode:
                 k += 1
                 if self.progress_s > 0 and k * tc >= next_progress - 1e-12:
                     wall = time.monotonic() - wall0
-                    print(f'PROGRESS sim_s={k * tc:.3f} wall_s={wall:.3f} rtf={k * tc / max(wall, 1e-9):.3f}',
-                          flush=True)
+                    status(f'PROGRESS sim_s={k * tc:.3f} wall_s={wall:.3f} rtf={k * tc / max(wall, 1e-9):.3f}')
                     next_progress += self.progress_s
             # The final state t_N, so that the record covers the whole duration.
             self.publish_state(k * tc_ns)
             wall = time.monotonic() - wall0
         except KeyboardInterrupt:
             wall = time.monotonic() - wall0
-            print(f'STOPPED steps={k} sim_s={k * tc:.3f} (stop signal)', flush=True)
+            status(f'STOPPED steps={k} sim_s={k * tc:.3f} (stop signal)')
             return 0
-        print(f'DONE steps={k} sim_s={k * tc:.3f} wall_s={wall:.3f} rtf={k * tc / max(wall, 1e-9):.3f} '
-              f'cpu_s={time.process_time() - self._cpu0:.3f}', flush=True)
+        status(f'DONE steps={k} sim_s={k * tc:.3f} wall_s={wall:.3f} rtf={k * tc / max(wall, 1e-9):.3f} '
+               f'cpu_s={time.process_time() - self._cpu0:.3f}')
         return 0
 
 def main(args: list[str] | None = None) -> int:
