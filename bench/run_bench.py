@@ -342,7 +342,7 @@ def graph_run(rate_hz: float, duration_s: float, work: pathlib.Path, name: str,
     from auv_sil.graph.runner import GraphOptions, run_graph
     from auv_sil.sim.scenario import ModelTerms, Scenario
     # Below 200 Hz the FULL inversion's backward-difference v_dot term is unstable
-    # (docs/controller_findings.md); PAPER has the same message pattern (the controller also
+    # (docs/explanation/controller_findings.md); PAPER has the same message pattern (the controller also
     # reads /auv/odom), so the transport measured is the same.
     terms = ModelTerms.FULL if rate_hz >= 200.0 else ModelTerms.PAPER
     s = Scenario(duration_s=duration_s, transient_s=min(50.0, 0.5 * duration_s), control_rate_hz=rate_hz,
@@ -1064,7 +1064,7 @@ def table(res: dict) -> str:
         e = g[key]
         rows.append((f'graph RTF, {key} control, {e["runs"][0]["duration_s"]:g} s (median of {e["rtf"].get("n", 0)})',
                      f'{fmt(e["rtf"], ".3f")}  [{fmt(e["rtf"].get("min"), ".3f")} .. {fmt(e["rtf"].get("max"), ".3f")}]'))
-        rows.append((f'  wall per run incl. start/stop (s); start/stop overhead (s)',
+        rows.append(('  wall per run incl. start/stop (s); start/stop overhead (s)',
                      f'{fmt(e["wall_s"], ".1f")}; {fmt(e["overhead_s"], ".1f")}'))
         cpu = e['cpu_us_per_step']
         rows.append(('  CPU us/step plant / waves / controller / recorder = total',

@@ -52,7 +52,7 @@ def names() -> list[str]:
 
 def check_name(name: object) -> str:
     """``name`` if a law of that name is registered, else :class:`LawNotFoundError`."""
-    if not isinstance(name, str) or name not in BUILTIN and name not in _entry_points():
+    if not isinstance(name, str) or (name not in BUILTIN and name not in _entry_points()):
         raise LawNotFoundError(f'law = {name!r}: allowed {", ".join(names())} (installed plug-ins register '
                                f'in the entry-point group {ENTRY_POINT_GROUP})')
     return name

@@ -10,7 +10,6 @@ choices) use :func:`declare` with their own range.
 from __future__ import annotations
 
 import enum
-import math
 from collections.abc import Iterable, Sequence
 from typing import Any
 
@@ -132,10 +131,11 @@ def declare_field(node: Node, cls: type, field: str, *, name: str | None = None,
 
 def declare_clock_source(node: Node) -> str:
     """The ``clock_source`` parameter of the lockstep nodes (see :class:`StampClock`)."""
-    return declare(node, 'clock_source', 'topic',
+    source: str = declare(node, 'clock_source', 'topic',
                    'with use_sim_time: topic = subscribe /clock (rclpy default); stamps = follow the '
                    'stamps of the lockstep messages (no /clock reader, used by the SIL runner)',
-                   choices=['topic', 'stamps'])
+                          choices=['topic', 'stamps'])
+    return source
 
 
 def parse_counts(entries: Iterable[str], what: str) -> dict[str, int]:
@@ -152,6 +152,9 @@ def parse_counts(entries: Iterable[str], what: str) -> dict[str, int]:
         if not topic.startswith('/') or n < 0:
             raise ParamError(f'parameter {what}: entry {entry!r} is not TOPIC=COUNT with an absolute '
                              f'topic and a count >= 0')
+        if topic in out:  # two counts for one topic: neither silently wins
+            raise ParamError(f'parameter {what}: {topic} is listed twice ({topic}={out[topic]} and {entry!r}); '
+                             f'allowed: each topic once')
         out[topic] = n
     return out
 
@@ -164,5 +167,8 @@ def parse_topic_types(entries: Iterable[str], what: str = 'topics') -> dict[str,
         name, sep, type_name = entry.partition('=')
         if not sep or not name.startswith('/') or type_name.count('/') != 2:
             raise ParamError(f'{what} = {entry!r}: allowed /TOPIC=pkg/msg/Type entries')
+        if name in out:
+            raise ParamError(f'{what}: {name} is listed twice ({name}={out[name]} and {entry!r}); allowed: each '
+                             f'topic once')
         out[name] = type_name
     return out

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 import math
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from typing import Any
 
 from rclpy.clock import ClockType
@@ -22,12 +22,41 @@ from auv_io.errors import StartupError
 from auv_io.intra import IntraProcess, local_readers, local_writers
 from auv_io.lifecycle import STOP
 
-__all__ = ['LeanSpinner', 'StampClock', 'spin_until_quiet', 'wait_for_matches', 'stamp_to_ns', 'ns_to_stamp']
+__all__ = ['LeanSpinner', 'StampClock', 'spin_until_quiet', 'wait_for_matches', 'stamp_to_ns', 'ns_to_stamp',
+           'WaitReporter', 'inputs_waited_for', 'WAIT_REPORT_S']
+
+#: Seconds between the lines of a node that waits for its peers (issue 24: a node started
+#: alone was silent for 30-40 s before its error).
+WAIT_REPORT_S = 5.0
+
+
+class WaitReporter:
+    """One log line every ``every_s`` while a node waits, saying what it waits for."""
+
+    def __init__(self, node: Node, every_s: float = WAIT_REPORT_S) -> None:
+        self.node = node
+        self.every_s = every_s
+        self.t0 = time.monotonic()
+        self.next = self.t0 + every_s
+
+    def __call__(self, what: Callable[[], str]) -> None:
+        now = time.monotonic()
+        if now >= self.next:
+            self.next = now + self.every_s
+            self.node.get_logger().info(f'waiting for {now - self.t0:.0f} s: {what()}')
+
+
+def inputs_waited_for(node: Node) -> str:
+    """``no sample yet on /auv/imu (0 writers), ...``: the node's own subscriptions."""
+    parts = [f'{sub.topic_name} ({sub.get_publisher_count()} writers)' for sub in node.subscriptions
+             if sub.topic_name not in ('/clock', '/parameter_events')]
+    return 'no input yet on ' + (', '.join(parts) or 'its subscriptions')
 
 
 def stamp_to_ns(stamp: Any) -> int:
     """builtin_interfaces/Time -> integer nanoseconds."""
-    return stamp.sec * 1_000_000_000 + stamp.nanosec
+    ns: int = stamp.sec * 1_000_000_000 + stamp.nanosec
+    return ns
 
 
 def ns_to_stamp(ns: int, stamp: Any) -> Any:
@@ -45,7 +74,7 @@ class StampClock:
     In the lockstep every message a node takes is stamped with the step time t_k that the
     plant also publishes on ``/clock``, so a second ``/clock`` reader per node only repeats
     what the stamps already say. Each such reader costs a DDS delivery and a take per step
-    (docs/performance.md: 9-14 % of the graph's CPU). With ``clock_source: stamps`` the node
+    (docs/explanation/performance.md: 9-14 % of the graph's CPU). With ``clock_source: stamps`` the node
     drops rclpy's ``/clock`` subscription and sets its clock (``node.get_clock()``, log
     stamps) to every new stamp, exactly as rclpy's ``TimeSource.clock_callback`` does with a
     ``/clock`` message. With ``use_sim_time: false`` or ``clock_source: topic`` nothing is
@@ -54,9 +83,9 @@ class StampClock:
     """
 
     def __init__(self, node: Node, source: str) -> None:
-        ts = getattr(node, '_time_source', None)
+        ts: Any = getattr(node, '_time_source', None)  # rclpy's TimeSource (private attributes)
         self.active = source == 'stamps' and ts is not None and ts.ros_time_is_active
-        self._ts = ts
+        self._ts: Any = ts
         self._last = -1
         if self.active:
             sub = getattr(ts, '_clock_sub', None)
@@ -66,7 +95,7 @@ class StampClock:
 
     # The Time of the latest stamp, shared by the StampClocks of one process (nodes composed
     # in one process set their clocks to the same stamp in every step).
-    _shared: list = [-1, None]
+    _shared: list[Any] = [-1, None]
 
     def set(self, t_ns: int) -> None:
         """Move the node's sim clock to ``t_ns`` (ignored unless newer than the last)."""
@@ -162,7 +191,7 @@ class LeanSpinner:
         return self._take([by_ptr[ptr] for ptr in ws.get_ready_entities('subscription')])
 
     @staticmethod
-    def _take(entries) -> int:
+    def _take(entries: Iterable[tuple[Any, ...]]) -> int:
         """Take every message ready on ``entries`` and hand each to its callback."""
         n = 0
         for handle, msg_type, raw, cb, with_info in entries:
@@ -195,6 +224,7 @@ def wait_for_matches(node: Node, publishers: dict[str, Any], required_subs: dict
     """Block until each named publisher has >= N matched readers and each named subscription
     >= N matched writers; raise StartupError naming what is missing after ``timeout`` s."""
     end = time.monotonic() + timeout
+    report = WaitReporter(node)
     while True:
         missing = []
         for topic, n in required_subs.items():
@@ -215,6 +245,7 @@ def wait_for_matches(node: Node, publishers: dict[str, Any], required_subs: dict
             raise KeyboardInterrupt
         if time.monotonic() > end:
             raise StartupError(f'{node.get_name()}: graph not ready after {timeout:g} s: ' + '; '.join(missing))
+        report(lambda: f'peers (start-up timeout {timeout:g} s): ' + '; '.join(missing))
         if spin is not None:
             spin(0.01)
         else:

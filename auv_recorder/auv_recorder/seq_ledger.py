@@ -9,6 +9,7 @@ Samples published after the last one it took cannot be seen this way.
 
 Plain Python, no rclpy: ``tests/unit/test_seq_ledger.py`` checks it on synthetic sequences.
 """
+
 from __future__ import annotations
 
 from dataclasses import dataclass
@@ -65,7 +66,8 @@ class SequenceLedger:
         for topic, e in self.topics.items():
             if not e.single_writer:
                 continue
-            n = e.missing_in_span + (e.missing_before if count_before_first else 0)
+            # both are ints for a single writer (None only for several)
+            n = (e.missing_in_span or 0) + ((e.missing_before or 0) if count_before_first else 0)
             if n:
                 out[topic] = n
         return out
@@ -75,8 +77,10 @@ class SequenceLedger:
         e = self.topics[topic]
         parts = []
         if e.missing_in_span:
-            parts.append(f'{e.missing_in_span} between samples #{e.first} and #{e.last} of its writer '
-                         f'(the first one missing: #{e.first_gap})')
+            parts.append(
+                f'{e.missing_in_span} between samples #{e.first} and #{e.last} of its writer '
+                f'(the first one missing: #{e.first_gap})'
+            )
         if count_before_first and e.missing_before:
             parts.append(f'{e.missing_before} before the first one taken (#{e.first})')
         return f'{topic}: published samples not in the bag: ' + '; '.join(parts)

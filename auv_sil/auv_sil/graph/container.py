@@ -11,7 +11,7 @@ socket), so a node in another process (a viewer, a second recorder, a vehicle dr
 sees the same graph, and the bag is the same bag: ``tests/integration/test_container.py`` checks it
 against the four-process graph and the engine, message for message.
 
-What it saves is what docs/performance.md measured as the four-process graph's limit:
+What it saves is what docs/explanation/performance.md measured as the four-process graph's limit:
 the per-message cost of waking another process on a 2-core machine (context switches, cold
 caches, the DDS receive threads).
 
@@ -49,6 +49,7 @@ from auv_io.errors import ParamError, StartupError
 from auv_io.intra import wire
 from auv_io.lifecycle import drain_publishers, init_process, run_profiled, stop_requested
 from auv_io.spin import LeanSpinner, spin_until_quiet
+from auv_io.status import status
 
 __all__ = ['ROLES', 'DEFAULT_ROLES', 'NO_INTRA', 'parse_roles', 'main']
 
@@ -123,7 +124,7 @@ def main(argv: Sequence[str] | None = None) -> int:
             spinner.between_waits(rec.housekeeping)  # it paces itself (0.1 s adapt, 1 s lockstep)
             rec.announce()
         wired = f' intra_process={",".join(sorted(bus.topics))}' if bus is not None and bus.topics else ''
-        print(f'READY graph_container {" ".join(roles)}{wired}', flush=True)
+        status(f'READY graph_container {" ".join(roles)}{wired}')
         def drive() -> int:
             if 'plant' in apps:
                 return int(apps['plant'].run())
