@@ -80,7 +80,6 @@ nav:
       - Run a sweep on a cluster: how-to/sweep-on-a-cluster.md
       - Secure a cluster (TLS): how-to/secure-a-cluster.md
       - Watch a run live: how-to/watch-live.md
-      - Which live viewers connect: how-to/live-viewers.md
       - Replay a bag: how-to/replay-a-bag.md
   - Reference:
       - reference/index.md
@@ -90,6 +89,7 @@ nav:
       - Parameters: reference/parameters.md
       - Topics: reference/topics.md
       - The node graph and lockstep contract: reference/graph.md
+      - Which live viewers connect: reference/live-viewers.md
       - Bag format: reference/bags.md
       - Conventions: reference/conventions.md
       - Faults and bad input: reference/faults.md

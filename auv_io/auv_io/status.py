@@ -15,7 +15,6 @@ Each line also goes to stdout, as before, for a person and for a node started by
 from __future__ import annotations
 
 import os
-import sys
 import threading
 
 __all__ = ['STATUS_FD_ENV', 'status', 'parse_fields']

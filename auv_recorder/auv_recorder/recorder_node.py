@@ -298,8 +298,10 @@ class RecorderNode:
         for topic in missing:
             self.node.get_logger().error(self.ledger.describe(topic, count_before_first=before))
         counts = ','.join(f'{t}:{n}' for t, n in written.items())
-        status(f'CLOSED recorder messages={total} last_stamp_s={self.last_ns * 1e-9:.3f} '
-               f'missing={sum(missing.values())} counts={counts}')
+        status(
+            f'CLOSED recorder messages={total} last_stamp_s={self.last_ns * 1e-9:.3f} '
+            f'missing={sum(missing.values())} counts={counts}'
+        )
 
 
 def main(args: list[str] | None = None) -> int:

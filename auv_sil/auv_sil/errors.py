@@ -24,6 +24,8 @@ were before this base existed.
 """
 from __future__ import annotations
 
+from collections.abc import Iterable
+
 __all__ = ['SilError', 'ScenarioError', 'PresetError', 'RunFailed', 'ReportError', 'ReplayError',
            'LawError', 'NoRecordError', 'USER_ERRORS', 'yaml_error_text', 'did_you_mean']
 
@@ -73,7 +75,7 @@ def yaml_error_text(err: Exception) -> str:
     return ' '.join(text.split())
 
 
-def did_you_mean(word: str, choices: object) -> str:
+def did_you_mean(word: str, choices: Iterable[object]) -> str:
     """`` did you mean X?`` for the closest of ``choices`` (difflib), or ``''``."""
     import difflib
 

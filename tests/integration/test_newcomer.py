@@ -3,7 +3,6 @@ a YAML error, a misspelt field, a silent `sil authority`, and the default layout
 from __future__ import annotations
 
 import os
-import pathlib
 import signal
 import subprocess
 import sys

@@ -17,7 +17,6 @@ import io
 import math
 import os
 import pathlib
-import shutil
 import tempfile
 
 import pytest
@@ -29,7 +28,7 @@ from auv_bag import BagReader, BagWriter
 from auv_bag.errors import BagError
 from auv_io.errors import ParamError
 from auv_io.params import parse_counts, parse_topic_types
-from auv_sil.errors import PresetError, ReplayError, SilError
+from auv_sil.errors import PresetError, ReplayError
 from auv_sil.sim.scenario import Scenario, ScenarioError
 
 settings.register_profile('ci', derandomize=True, database=None, deadline=2000,
@@ -68,8 +67,8 @@ def test_scenario_from_any_mapping_is_a_valid_scenario_or_one_line(mapping):
     assert Scenario.from_mapping(s.to_mapping()) == s
     for key, value in mapping.items():
         if key in FIELDS and isinstance(value, float) and not isinstance(value, bool) and key != 'transient_s':
-            assert math.isfinite(value) and math.isclose(float(s.to_mapping()[key]), value, rel_tol=1e-12,
-                                                         abs_tol=1e-12) or isinstance(s.to_mapping()[key], str), key
+            assert (math.isfinite(value) and math.isclose(float(s.to_mapping()[key]), value, rel_tol=1e-12,
+                                                         abs_tol=1e-12)) or isinstance(s.to_mapping()[key], str), key
 
 
 @settings(max_examples=60 * SCALE)
@@ -102,7 +101,7 @@ def _assert_cli_one_line(code: int, stdout: str, stderr: str) -> None:
     assert code in (0, 2), (code, stdout, stderr)
     if code == 2:
         lines = [ln for ln in stderr.splitlines() if ln.strip()]
-        assert lines and lines[-1].startswith(('ERROR: ', 'sil ')) or 'error:' in stderr, stderr
+        assert (lines and lines[-1].startswith(('ERROR: ', 'sil '))) or 'error:' in stderr, stderr
         assert sum(1 for ln in lines if ln.startswith('ERROR: ')) <= 1, stderr
 
 

@@ -252,7 +252,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     """One scenario through the node graph."""
     from auv_sil.analysis.results import write_csv
     from auv_sil.graph.campaign import graph_row
-    from auv_sil.graph.runner import RunFailed, run_graph
+    from auv_sil.graph.runner import run_graph
 
     s = _base_scenario(args)
     out = pathlib.Path(args.out)
