@@ -1,6 +1,7 @@
 """The registry of control laws, keyed by name, open to installed packages.
 
-The bench's own laws are registered here (``paper_smc``, ``observer_smc``); any installed
+The bench's own laws are registered here (``paper_smc``, ``observer_smc``, and the reference
+laws ``lqg`` and ``mpc`` of issue 25); any installed
 Python distribution adds laws through the entry-point group :data:`ENTRY_POINT_GROUP`::
 
     # pyproject.toml of a law package
@@ -28,6 +29,8 @@ ENTRY_POINT_GROUP = 'auv_stab.laws'
 BUILTIN = {
     'paper_smc': 'auv_controller.builtin_laws:PaperSmcLaw',
     'observer_smc': 'auv_controller.builtin_laws:ObserverSmcLaw',
+    'lqg': 'auv_controller.lqg:LqgLaw',
+    'mpc': 'auv_controller.mpc:MpcLaw',
 }
 _NAME = re.compile(r'^[a-z][a-z0-9_]{0,47}$')
 

@@ -57,7 +57,9 @@ STAT_COLUMNS = ['roll_var_deg2', 'pitch_var_deg2', 'roll_efficiency_pct', 'pitch
                 'roll_std_deg', 'pitch_std_deg', 'roll_sig_amp_deg', 'pitch_sig_amp_deg',
                 'roll_mean_deg', 'pitch_mean_deg', 'n_samples', 'window_s',
                 # the fins over the statistics window (rms over fins and samples; peak of any fin)
-                'fin_angle_rms_deg', 'fin_angle_peak_deg', 'fin_rate_rms_deg_s', 'fin_rate_peak_deg_s']
+                'fin_angle_rms_deg', 'fin_angle_peak_deg', 'fin_rate_rms_deg_s', 'fin_rate_peak_deg_s',
+                # fin wear (issue 25, :func:`fin_wear`): per fin, averaged over the four
+                'fin_travel_deg_per_min', 'fin_reversals_per_min', 'fin_time_at_stops_pct']
 TAIL_COLUMNS = ['wall_s', 'us_per_step', 'worker', 'status', 'reason']
 HEAD_COLUMNS = ['run_id', 'case', 'condition_id', 'off_run_id', 'in_grid']
 #: Seconds to wait for a scheduler given by address.
@@ -102,9 +104,62 @@ def _one(run_id: str, s: Scenario) -> tuple[dict[str, Any], RunStats | None]:
             'fin_angle_peak_deg': deg * float(abs(fa).max()),
             'fin_rate_rms_deg_s': deg * math.sqrt(float((fr * fr).mean())),
             'fin_rate_peak_deg_s': deg * float(abs(fr).max())}
+    fins.update(fin_wear(rec_.t[window], fa, _angle_max(s)))
     rec = {'run_id': run_id, **asdict(res.stats), **fins, 'wall_s': time.perf_counter() - t0,
            'us_per_step': res.us_per_step, 'status': 'ok', 'reason': '', 'worker': _worker_name()}
     return rec, res.stats
+
+
+#: A reversal is a change of direction after at least this much travel (deg) from the last
+#: turning point: the encoder's count (0.088 deg) and the servo's ripple are not reversals.
+REVERSAL_HYSTERESIS_DEG = 0.1
+#: A fin is "at the stop" within this much (deg) of its angle limit.
+STOP_MARGIN_DEG = 0.1
+
+
+def _angle_max(s: Scenario) -> float:
+    from auv_sil.sim.scenario import core_params
+
+    return float(core_params(s).plant.actuator.angle_max)
+
+
+def fin_wear(t: Any, angle: Any, angle_max: float) -> dict[str, float]:
+    """Fin wear over a record: the travel (sum of abs(d alpha), deg per minute), the reversals
+    per minute (changes of direction after more than :data:`REVERSAL_HYSTERESIS_DEG` of travel)
+    and the time within :data:`STOP_MARGIN_DEG` of a stop (percent), each per fin, averaged over
+    the fins. ``t`` (n,) s, ``angle`` (n, 4) rad; an ideal actuator (angle_max inf) never stops."""
+    import numpy as np
+
+    a = np.degrees(np.asarray(angle, dtype=float))
+    t = np.asarray(t, dtype=float)
+    if a.ndim != 2 or len(a) < 2:
+        return {'fin_travel_deg_per_min': float('nan'), 'fin_reversals_per_min': float('nan'),
+                'fin_time_at_stops_pct': float('nan')}
+    minutes = max(float(t[-1] - t[0]), 1e-9) / 60.0
+    travel = float(np.abs(np.diff(a, axis=0)).sum(axis=0).mean()) / minutes
+    h = REVERSAL_HYSTERESIS_DEG
+    revs = []
+    for col in a.T:
+        n, ext, direction = 0, col[0], 0
+        for v in col[1:]:
+            if direction == 0:
+                if abs(v - ext) > h:
+                    direction, ext = (1 if v > ext else -1), v
+            elif direction > 0:
+                if v > ext:
+                    ext = v
+                elif v < ext - h:
+                    n, direction, ext = n + 1, -1, v
+            else:
+                if v < ext:
+                    ext = v
+                elif v > ext + h:
+                    n, direction, ext = n + 1, 1, v
+        revs.append(n)
+    stops = (100.0 * float((np.abs(a) >= math.degrees(angle_max) - STOP_MARGIN_DEG).mean())
+             if math.isfinite(angle_max) else 0.0)
+    return {'fin_travel_deg_per_min': travel, 'fin_reversals_per_min': float(np.mean(revs)) / minutes,
+            'fin_time_at_stops_pct': stops}
 
 
 def run_batch(payload: Mapping[str, Any]) -> list[dict[str, Any]]:

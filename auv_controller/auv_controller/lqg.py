@@ -1,0 +1,356 @@
+"""The reference LQG law (``law: lqg``, issue 25 item 2): a discrete Kalman filter with the
+attitude, rate, fin, wave-disturbance, gyro-bias and AHRS-error states, and an LQR on the
+fin-rate command, per axis; allocation through the fins' lift rows with roll priority; the
+servo reference kept within the stops and the servo's linear band (anti-windup).
+
+Pure numpy / scipy (no rclpy, no plant, no sea): it reads the IMU and the fin encoders only.
+``docs/reference_laws.md`` gives the design and the tuning record.
+
+Per axis (roll shown; pitch uses I = c22, c = -U0 d22 and the d rows), continuous time:
+
+    states x = [angle, rate, a, x_d, d, b, e],  known: r (the mode's servo reference)
+    I rate' = -zG W angle - c rate + g a + d            (1-DOF row, g = sum |c_i|, N m per unit lift)
+    a' = (r - a) / T_s,  r' = v                          (servo lag; v: the mode's fin-rate command)
+    x_d'' + 2 zeta w0 x_d' + w0^2 x_d = s w,  d = x_d'   (band-pass wave disturbance, N m)
+    b, e: first-order Gauss-Markov (gyro bias; the AHRS's slow attitude error)
+    y = [angle + e + v_a, rate + b + v_g, a + v_q]       (AHRS, gyro, encoders: mode lift of four fins)
+
+``a`` is the mode's lift shape f = sin(alpha) cos(alpha) (the law measures it from the encoders,
+so the lift's curvature is in the measurement, not a model error). Discretised exactly at the
+control period T with the reference ramping at v over the period (what a rate command does to
+the servo's reference): x_{k+1} = Phi x_k + G_r r_k + G_v v_k. The Kalman filter (stationary
+gain from the discrete Riccati equation; the filtered estimate x_k|k, as the law acts on the
+sample of its own tick) and the LQR on [x, r] (cost angle^2 / angle_scale^2 + rho (v / rate_max)^2
++ (a / F)^2 fin_weight per step) come from ``scipy.linalg.solve_discrete_are``.
+
+Anti-windup: the filter is predicted with the fin-rate command actually sent (after the limits)
+and corrected with the measured fin angles, so no state winds up at the stops or at the rate
+limit. Limits: the modes' references with roll priority (|r_roll| <= F, |r_pitch| <= F - |r_roll|
+in lift), each fin's reference within the stops and within T_s rate_max of its measured angle
+(the servo never slews), as ``observer_smc`` step 5.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy import linalg
+
+from auv_core.spec import check_fields, param
+
+from .law import Law, LawContext, LawInputError, LawOutput, LawParamError, Sample
+from .params import ControlMode
+
+__all__ = ['LqgParams', 'AxisDesign', 'design_axis', 'LqgLaw', 'LawCore']
+
+Array = NDArray[np.float64]
+_DEG = math.pi / 180.0
+_MTI = 'Xsens MTi-300 datasheet (../shared/reference/realistic-vehicle.md); the realistic preset\'s ImuParams'
+
+
+@dataclass(frozen=True, kw_only=True)
+class LqgParams:
+    """The LQG law's design figures: the sensor-noise models (the realistic vehicle's), the
+    disturbance models, the cost weights."""
+
+    # sensors (the design's noise models; docs/realistic-vehicle.md section 2)
+    gyro_noise_density: float = param(0.01 * _DEG, unit='rad/s/sqrt(Hz)', low=0.0, high=0.01, low_open=True,
+                                      doc='gyro white-noise density N (per-sample std N sqrt(1/T))',
+                                      source=_MTI + ': 0.01 deg/s/sqrt(Hz)')
+    gyro_bias_std: float = param(10.0 / 0.6174 * _DEG / 3600.0, unit='rad/s', low=0.0, high=0.1, low_open=True,
+                                 doc='gyro bias steady std (Gauss-Markov)',
+                                 source=_MTI + ': bias stability 10 deg/h as the Allan minimum, /0.6174')
+    gyro_bias_time: float = param(100.0, unit='s', low=0.1, high=1e5, doc='gyro bias correlation time',
+                                  source='ASSUMPTION of the realistic preset (docs/realistic-vehicle.md 2)')
+    attitude_slow_std: float = param(math.sqrt(0.3 ** 2 - 0.01 ** 2) * _DEG, unit='rad', low=0.0, high=0.1,
+                                     low_open=True, doc='AHRS slow attitude error std (Gauss-Markov)',
+                                     source='Xsens MT0605P: MTi-300 dynamic roll/pitch 0.3 deg RMS, less the white part')
+    attitude_time: float = param(10.0, unit='s', low=0.1, high=1e4, doc='AHRS attitude error correlation time',
+                                 source='ASSUMPTION of the realistic preset (docs/realistic-vehicle.md 2)')
+    attitude_white_std: float = param(0.01 * _DEG, unit='rad', low=0.0, high=0.1, low_open=True,
+                                      doc='AHRS white attitude noise per sample',
+                                      source='ASSUMPTION of the realistic preset (docs/realistic-vehicle.md 2)')
+    encoder_lsb: float = param(2.0 * math.pi / 4096, unit='rad', low=0.0, high=0.1, low_open=True,
+                               doc='fin encoder resolution (quantisation noise lsb^2/12 per fin)',
+                               source='12-bit encoder over a turn (FinEncoderParams, docs/realistic-vehicle.md)')
+    # disturbance models: band-pass resonators (docs/reference_laws.md: fitted on OFF runs of
+    # seeds 101-102, never the scored seeds, over both depths and the three headings)
+    roll_dist_w0: float = param(1.6, unit='rad/s', low=0.05, high=20.0, doc='roll disturbance centre frequency',
+                                source='fit on OFF runs, seeds 101-102 (docs/reference_laws.md 2)')
+    roll_dist_zeta: float = param(0.5, low=0.02, high=2.0, doc='roll disturbance damping ratio (band width)',
+                                  source='fit on OFF runs, seeds 101-102, widened to cover the headings')
+    roll_dist_std: float = param(60.0, unit='N m', low=0.0, high=1e5, low_open=True,
+                                 doc='roll disturbance moment std', source='fit on OFF runs, seeds 101-102')
+    pitch_dist_w0: float = param(1.6, unit='rad/s', low=0.05, high=20.0, doc='pitch disturbance centre frequency',
+                                 source='fit on OFF runs, seeds 101-102 (docs/reference_laws.md 2)')
+    pitch_dist_zeta: float = param(0.5, low=0.02, high=2.0, doc='pitch disturbance damping ratio',
+                                   source='fit on OFF runs, seeds 101-102, widened to cover the headings')
+    pitch_dist_std: float = param(150.0, unit='N m', low=0.0, high=1e5, low_open=True,
+                                  doc='pitch disturbance moment std', source='fit on OFF runs, seeds 101-102')
+    # cost
+    angle_scale: float = param(0.1 * _DEG, unit='rad', low=1e-6, high=1.0,
+                               doc='angle that costs as much as the full fin rate (cost angle^2 / scale^2)',
+                               source='design (docs/reference_laws.md 3)')
+    rho_roll: float = param(1.0, low=1e-6, high=1e6,
+                            doc='weight of the roll mode\'s fin rate (v / rate_max)^2 against the angle',
+                            source='design: fin-rate rms <= 20 deg/s on the realistic preset (docs/reference_laws.md 3)')
+    rho_pitch: float = param(1.0, low=1e-6, high=1e6, doc='weight of the pitch mode\'s fin rate',
+                             source='design (docs/reference_laws.md 3)')
+    fin_weight: float = param(0.01, low=0.0, high=1e6,
+                              doc='weight of the mode lift (a / F)^2: keeps the fins off the stops',
+                              source='design (docs/reference_laws.md 3)')
+    pitch_share: float = param(0.7, low=0.0, high=1.0,
+                               doc='largest fraction of the lift limit the pitch mode may use (roll priority)',
+                               source='design, as observer_smc')
+    design_speed: float = param(1.832, unit='m/s', low=0.1, high=10.0,
+                                doc='speed the cost is designed at; the model itself is at the vehicle\'s U0',
+                                source='the seed\'s U0')
+    stale_after: float = param(0.5, unit='s', low=0.0, high=60.0, low_open=True,
+                               doc='a sample more than this after the previous one (or not after it) is stale: '
+                                   'LawInputError (the safe state) and a re-start of the filter',
+                               source='design: 50 periods at 100 Hz')
+
+    def validate(self) -> LqgParams:
+        check_fields(self, error=LawParamError)
+        return self
+
+
+@dataclass(frozen=True)
+class AxisDesign:
+    """One axis' discrete model, Kalman filter and LQR (state order of the module docstring)."""
+
+    Phi: Array  # (7, 7)
+    Gr: Array  # (7,) the held part of the reference
+    Gv: Array  # (7,) the reference's ramp over the period
+    H: Array  # (3, 7)
+    Qd: Array  # (7, 7)
+    R: Array  # (3, 3)
+    M: Array  # (7, 3) filter gain: x_k|k = z + M (y - H z)
+    P_pred: Array  # (7, 7) stationary prediction error covariance
+    P_filt: Array  # (7, 7) stationary filtering error covariance
+    K: Array  # (8,) v = -K [x_k|k, r]
+    A8: Array  # (8, 8) the augmented model [x, r] for MPC
+    B8: Array  # (8,)
+    Q8: Array  # (8, 8) stage cost of the state
+    r_v: float  # stage cost of v
+    S8: Array  # (8, 8) the LQR's cost-to-go (MPC terminal cost)
+
+
+def design_axis(*, inertia: float, damping: float, stiffness: float, gain: float, servo_T: float, T: float,
+                dist_w0: float, dist_zeta: float, dist_std: float, p: LqgParams, rate_max: float, lift_max: float,
+                rho: float) -> AxisDesign:
+    """The discrete model of one axis, its stationary Kalman filter and its LQR."""
+    # continuous [angle, rate, a, x_d, d] + r, input v
+    n = 6
+    A = np.zeros((n, n))
+    A[0, 1] = 1.0
+    A[1, 0], A[1, 1], A[1, 2], A[1, 4] = -stiffness / inertia, -damping / inertia, gain / inertia, 1.0 / inertia
+    A[2, 2], A[2, 5] = -1.0 / servo_T, 1.0 / servo_T
+    A[3, 4] = 1.0
+    A[4, 3], A[4, 4] = -dist_w0 ** 2, -2.0 * dist_zeta * dist_w0
+    B = np.zeros((n, 1))
+    B[5, 0] = 1.0
+    E = linalg.expm(np.block([[A, B], [np.zeros((1, n + 1))]]) * T)
+    Ad, Bd = E[:n, :n], E[:n, n]
+    s = dist_std * math.sqrt(4.0 * dist_zeta * dist_w0)
+    G = np.zeros((n, 1))
+    G[4, 0] = s
+    V = linalg.expm(np.block([[-A, G @ G.T], [np.zeros((n, n)), A.T]]) * T)
+    Qc = V[n:, n:].T @ V[:n, n:]
+    # the 7-state filter model (r known): Phi, Gr, Gv, with the GM sensor states
+    Phi = np.eye(7)
+    Phi[:5, :5] = Ad[:5, :5]
+    Gr = np.zeros(7)
+    Gr[:5] = Ad[:5, 5]
+    Gv = np.zeros(7)
+    Gv[:5] = Bd[:5]
+    Qd = np.zeros((7, 7))
+    Qd[:5, :5] = Qc[:5, :5]
+    for i, (sig, tc) in ((5, (p.gyro_bias_std, p.gyro_bias_time)), (6, (p.attitude_slow_std, p.attitude_time))):
+        a = math.exp(-T / tc)
+        Phi[i, i] = a
+        Qd[i, i] = sig * sig * (1.0 - a * a)
+    H = np.zeros((3, 7))
+    H[0, 0], H[0, 6], H[1, 1], H[1, 5], H[2, 2] = 1.0, 1.0, 1.0, 1.0, 1.0
+    R = np.diag([p.attitude_white_std ** 2, p.gyro_noise_density ** 2 / T, p.encoder_lsb ** 2 / 12.0 / 4.0])
+    Qs = 0.5 * (Qd + Qd.T) + 1e-16 * np.eye(7) * np.diag(Qd).max()
+    P = linalg.solve_discrete_are(Phi.T, H.T, Qs, R)
+    M = P @ H.T @ np.linalg.inv(H @ P @ H.T + R)
+    P_filt = (np.eye(7) - M @ H) @ P
+    # the LQR on [x, r]
+    A8 = np.zeros((8, 8))
+    A8[:7, :7] = Phi
+    A8[:7, 7] = Gr
+    A8[7, 7] = 1.0
+    B8 = np.zeros(8)
+    B8[:7] = Gv
+    B8[7] = T
+    Q8 = np.zeros((8, 8))
+    Q8[0, 0] = 1.0 / p.angle_scale ** 2
+    Q8[2, 2] = p.fin_weight / lift_max ** 2
+    Q8 += 1e-9 * np.diag([1.0 / p.angle_scale ** 2] * 8)  # keeps the Riccati equation regular
+    r_v = rho / rate_max ** 2
+    S = linalg.solve_discrete_are(A8, B8[:, None], Q8, np.array([[r_v]]))
+    K = np.linalg.solve(B8[None, :] @ S @ B8[:, None] + r_v, B8[None, :] @ S @ A8)[0]
+    return AxisDesign(Phi=Phi, Gr=Gr, Gv=Gv, H=H, Qd=Qd, R=R, M=M, P_pred=P, P_filt=P_filt, K=K,
+                      A8=A8, B8=B8, Q8=Q8, r_v=r_v, S8=S)
+
+
+class LawCore:
+    """What ``lqg`` and ``mpc`` share: the axis designs, the filters, the fin geometry, the
+    limits and the servo reference (module docstring)."""
+
+    def __init__(self, p: LqgParams, ctx: LawContext) -> None:
+        self.p = p
+        self.ctx = ctx
+        veh, act, lift = ctx.vehicle, ctx.actuator, ctx.lift
+        a, b = veh.lateral_matrices()
+        c, d = veh.vertical_matrices()
+        u0 = veh.U0
+        if u0 <= 0.05:
+            raise LawParamError(f'vehicle U0 = {u0}: allowed > 0.05 m/s (the lqg/mpc design needs the fins\' lift)')
+        rows_c, rows_d = lift.moment_rows(u0)
+        self.sc = np.sign(np.asarray(rows_c, dtype=float))
+        self.sd = np.sign(np.asarray(rows_d, dtype=float))
+        g_r, g_p = float(np.abs(rows_c).sum()), float(np.abs(rows_d).sum())
+        self.g_r, self.g_p = g_r, g_p
+        if not (g_r > 0.0 and g_p > 0.0) or abs(float(self.sc @ self.sd)) > 1e-9:
+            raise LawParamError('lift rows: the lqg/mpc allocation needs four fins with orthogonal roll and pitch '
+                                'patterns (sign(c) . sign(d) = 0)')
+        self.sincos = lift.law == 'sincos'
+        amax = act.angle_max
+        self.amax = amax
+        self.F = math.sin(amax) * math.cos(amax) if self.sincos else amax
+        self.Ts = max(act.time_constant, 1e-3)
+        self.band = self.Ts * act.rate_max
+        self.rate_max = act.rate_max
+        self.T = ctx.T
+        # the cost follows the lift: at a lower speed the same rho asks less of the fins
+        sched = min(1.0, (u0 / p.design_speed) ** 2)
+        kw = dict(servo_T=self.Ts, T=self.T, p=p, rate_max=act.rate_max, lift_max=self.F)
+        zgw = veh.zG * veh.W
+        self.roll = design_axis(inertia=a[1][1], damping=-u0 * b[1][1], stiffness=zgw, gain=g_r,
+                                dist_w0=p.roll_dist_w0, dist_zeta=p.roll_dist_zeta, dist_std=p.roll_dist_std,
+                                rho=p.rho_roll / sched, **kw)
+        self.pitch = design_axis(inertia=c[1][1], damping=-u0 * d[1][1], stiffness=zgw, gain=g_p,
+                                 dist_w0=p.pitch_dist_w0, dist_zeta=p.pitch_dist_zeta, dist_std=p.pitch_dist_std,
+                                 rho=p.rho_pitch / sched, **kw)
+        self.reset()
+
+    def reset(self) -> None:
+        self.started = False
+        self.t_last = -math.inf
+        self.z = [np.zeros(7), np.zeros(7)]  # predicted states (roll, pitch)
+        self.xf = [np.zeros(7), np.zeros(7)]
+        self.ref = np.zeros(4)  # each fin's servo reference as the law's commands left it
+
+    def f(self, alpha: Array) -> Array:
+        return np.sin(alpha) * np.cos(alpha) if self.sincos else alpha
+
+    def f_inv(self, f: Array) -> Array:
+        return 0.5 * np.arcsin(np.clip(2.0 * f, -1.0, 1.0)) if self.sincos else f
+
+    def check(self, x: Sample) -> Array:
+        """The sample's fin angles; LawInputError for a non-finite or stale sample."""
+        try:
+            al = np.array([float(v) for v in x.fin_angle], dtype=float)
+            vals = np.array([float(x.t), float(x.phi), float(x.theta), float(x.p), float(x.q)])
+        except (TypeError, ValueError) as err:
+            self.started = False
+            raise LawInputError(f'sample not numeric: {err}') from err
+        if al.shape != (4,) or not (np.all(np.isfinite(al)) and np.all(np.isfinite(vals))):
+            self.started = False
+            raise LawInputError(f'non-finite input (t, phi, theta, p, q, alpha) = {tuple(vals)}, {tuple(al)}')
+        if self.started and not (0.0 < x.t - self.t_last <= self.p.stale_after):
+            self.started = False
+            raise LawInputError(f'stale sample: t = {x.t} after {self.t_last} (allowed within '
+                                f'(0, {self.p.stale_after}] s)')
+        return al
+
+    def estimate(self, x: Sample, al: Array) -> tuple[Array, Array]:
+        """The filtered states (roll, pitch) from the sample (the filters re-start on the first
+        sample and after a fault: measured angle and rate, the rest zero)."""
+        fm = self.f(al)
+        y_r = np.array([x.phi, x.p, float(self.sc @ fm) / 4.0])
+        y_p = np.array([x.theta, x.q, float(self.sd @ fm) / 4.0])
+        if not self.started:
+            for i, y in enumerate((y_r, y_p)):
+                z = np.zeros(7)
+                z[0], z[1], z[2] = y
+                self.z[i] = z
+            self.ref = al.copy()
+            self.started = True
+        out = []
+        for i, (dsg, y) in enumerate(((self.roll, y_r), (self.pitch, y_p))):
+            z = self.z[i]
+            xf = z + dsg.M @ (y - dsg.H @ z)
+            self.xf[i] = xf
+            out.append(xf)
+        self.t_last = float(x.t)
+        return out[0], out[1]
+
+    def mode_refs(self) -> tuple[float, float]:
+        """The modes' references (lift units) of the fins' current references."""
+        fr = self.f(self.ref)
+        return float(self.sc @ fr) / 4.0, float(self.sd @ fr) / 4.0
+
+    def apply(self, r_roll: float, r_pitch: float, al: Array, mode: ControlMode) -> tuple[Array, bool, float, float]:
+        """Fin-rate commands that move the fins' references to the modes' targets (lift units)
+        within the limits (roll priority, stops, the servo's linear band); predicts the filters
+        with what was applied. Returns (commands, saturated, applied roll, applied pitch)."""
+        F = self.F
+        sat = False
+        if not math.isfinite(r_roll) or not math.isfinite(r_pitch):
+            r_roll, r_pitch, sat = 0.0, 0.0, True
+        if mode is ControlMode.ROLL_ONLY:
+            r_pitch = 0.0
+        if abs(r_roll) > F:
+            r_roll, sat = math.copysign(F, r_roll), True
+        room = min(F - abs(r_roll), self.p.pitch_share * F)
+        if abs(r_pitch) > room:
+            r_pitch, sat = math.copysign(room, r_pitch), True
+        target = self.f_inv(r_roll * self.sc + r_pitch * self.sd)
+        lo = np.maximum(-self.amax, al - self.band)
+        hi = np.minimum(self.amax, al + self.band)
+        off = np.abs(self.ref - al) > 1.5 * self.band  # out of step (a fault, a held reference)
+        self.ref[off] = al[off]
+        new = np.clip(target, lo, hi)
+        if np.any(np.abs(new - target) > 1e-12):
+            sat = True
+        r0_r, r0_p = self.mode_refs()
+        cmd = (new - self.ref) / self.T
+        self.ref = new
+        r1_r, r1_p = self.mode_refs()
+        for i, (dsg, r0, r1) in enumerate(((self.roll, r0_r, r1_r), (self.pitch, r0_p, r1_p))):
+            v = (r1 - r0) / self.T
+            self.z[i] = dsg.Phi @ self.xf[i] + dsg.Gr * r0 + dsg.Gv * v
+        return cmd, sat, r1_r, r1_p
+
+
+class LqgLaw(Law):
+    """Reference LQG: Kalman filter (attitude, rate, fin, wave disturbance, gyro bias, AHRS
+    error) and LQR on the fin rate, per axis, roll priority, anti-windup at the limits."""
+
+    name = 'lqg'
+    Params = LqgParams
+    inputs = frozenset()
+
+    def __init__(self, params: LqgParams, context: LawContext) -> None:
+        super().__init__(params, context)
+        self.core = LawCore(params.validate(), context)
+
+    def reset(self) -> None:
+        self.core.reset()
+
+    def step(self, x: Sample) -> LawOutput:
+        c = self.core
+        al = c.check(x)
+        xr, xp = c.estimate(x, al)
+        rr, rp = c.mode_refs()
+        vr = -float(c.roll.K[:7] @ xr + c.roll.K[7] * rr)
+        vp = -float(c.pitch.K[:7] @ xp + c.pitch.K[7] * rp)
+        cmd, sat, ar, ap = c.apply(rr + c.T * vr, rp + c.T * vp, al, x.mode)
+        return LawOutput(tuple(float(v) for v in cmd), float(xr[0]), float(xp[0]), float(xr[4]), float(xp[4]),
+                         ar * c.g_r, ap * c.g_p, bool(sat))
