@@ -89,6 +89,18 @@ class LqgParams:
                                    source='fit on OFF runs, seeds 101-102, widened to cover the headings')
     pitch_dist_std: float = param(150.0, unit='N m', low=0.0, high=1e5, low_open=True,
                                   doc='pitch disturbance moment std', source='fit on OFF runs, seeds 101-102')
+    # the wave loads' body-inertia reaction (added to the vehicle's rigid-body + hydrodynamic inertia)
+    roll_added_inertia: float = param(486.37, unit='kg m^2', low=0.0, high=1e6,
+                                      doc='roll inertia the wave loads add (their -A_add nu_dot reaction)',
+                                      source='auv_waves HullWaveLoads.added_inertia of the seed hull, A_add[3, 3] '
+                                             '(docs/bounds.md 1a; tools: auv_sil.bounds.disturbance.reaction)')
+    pitch_added_inertia: float = param(16548.39, unit='kg m^2', low=0.0, high=1e7,
+                                       doc='pitch inertia the wave loads add', source='as roll_added_inertia, A_add[4, 4]')
+    heave_added_mass: float = param(7996.66, unit='kg', low=0.0, high=1e7,
+                                    doc='heave mass the wave loads add', source='as roll_added_inertia, A_add[2, 2]')
+    pitch_heave: bool = param(True, doc='pitch model with the heave-pitch coupling (hidden heave velocity w) '
+                              'instead of the 1-DOF row',
+                              source='docs/bounds.md 1a: the 1-DOF pitch row misses the heave coupling')
     # cost
     angle_scale: float = param(0.1 * _DEG, unit='rad', low=1e-6, high=1.0,
                                doc='angle that costs as much as the full fin rate (cost angle^2 / scale^2)',
@@ -140,18 +152,37 @@ class AxisDesign:
 
 def design_axis(*, inertia: float, damping: float, stiffness: float, gain: float, servo_T: float, T: float,
                 dist_w0: float, dist_zeta: float, dist_std: float, p: LqgParams, rate_max: float, lift_max: float,
-                rho: float) -> AxisDesign:
-    """The discrete model of one axis, its stationary Kalman filter and its LQR."""
-    # continuous [angle, rate, a, x_d, d] + r, input v
-    n = 6
+                rho: float, heave: tuple[float, float, float, float] | None = None) -> AxisDesign:
+    """The discrete model of one axis, its stationary Kalman filter and its LQR.
+
+    ``heave`` (pitch only): (c11, c12, U0 d11, U0 d12, U0 d21) of the heave-pitch block
+    c [w', q']^T = U0 d [w, q]^T + [0, M]^T; the heave velocity w is then a hidden state of the
+    model (not measured) and the angle row carries its coupling."""
+    # continuous [angle, rate, a, x_d, d] + r (+ w), input v
+    n = 6 if heave is None else 7
     A = np.zeros((n, n))
     A[0, 1] = 1.0
-    A[1, 0], A[1, 1], A[1, 2], A[1, 4] = -stiffness / inertia, -damping / inertia, gain / inertia, 1.0 / inertia
+    if heave is None:
+        A[1, 0], A[1, 1], A[1, 2], A[1, 4] = -stiffness / inertia, -damping / inertia, gain / inertia, 1.0 / inertia
+    else:
+        c11, c12, ud11, ud12, ud21 = heave
+        Mm = np.array([[c11, c12], [c12, inertia]])
+        Mi = np.linalg.inv(Mm)
+        # forces on [w, q]: [ud11 w + ud12 q, ud21 w - damping q - stiffness angle + gain a + d]
+        F = np.zeros((2, n))
+        F[0, 6], F[0, 1] = ud11, ud12
+        F[1, 6], F[1, 1], F[1, 0], F[1, 2], F[1, 4] = ud21, -damping, -stiffness, gain, 1.0
+        acc = Mi @ F
+        A[6] = acc[0]
+        A[1] = acc[1]
     A[2, 2], A[2, 5] = -1.0 / servo_T, 1.0 / servo_T
     A[3, 4] = 1.0
     A[4, 3], A[4, 4] = -dist_w0 ** 2, -2.0 * dist_zeta * dist_w0
+    if heave is not None:  # reorder to [angle, rate, a, x_d, d, r, w] -> keep r last: [.., w, r]
+        perm = [0, 1, 2, 3, 4, 6, 5]
+        A = A[np.ix_(perm, perm)]
     B = np.zeros((n, 1))
-    B[5, 0] = 1.0
+    B[n - 1, 0] = 1.0
     E = linalg.expm(np.block([[A, B], [np.zeros((1, n + 1))]]) * T)
     Ad, Bd = E[:n, :n], E[:n, n]
     s = dist_std * math.sqrt(4.0 * dist_zeta * dist_w0)
@@ -159,43 +190,62 @@ def design_axis(*, inertia: float, damping: float, stiffness: float, gain: float
     G[4, 0] = s
     V = linalg.expm(np.block([[-A, G @ G.T], [np.zeros((n, n)), A.T]]) * T)
     Qc = V[n:, n:].T @ V[:n, n:]
-    # the 7-state filter model (r known): Phi, Gr, Gv, with the GM sensor states
-    Phi = np.eye(7)
-    Phi[:5, :5] = Ad[:5, :5]
-    Gr = np.zeros(7)
-    Gr[:5] = Ad[:5, 5]
-    Gv = np.zeros(7)
-    Gv[:5] = Bd[:5]
-    Qd = np.zeros((7, 7))
-    Qd[:5, :5] = Qc[:5, :5]
-    for i, (sig, tc) in ((5, (p.gyro_bias_std, p.gyro_bias_time)), (6, (p.attitude_slow_std, p.attitude_time))):
+    # the filter model (r known): [mechanical and disturbance states, b, e]; Phi, Gr, Gv
+    nm = n - 1
+    nf = nm + 2
+    Phi = np.eye(nf)
+    Phi[:nm, :nm] = Ad[:nm, :nm]
+    Gr = np.zeros(nf)
+    Gr[:nm] = Ad[:nm, nm]
+    Gv = np.zeros(nf)
+    Gv[:nm] = Bd[:nm]
+    Qd = np.zeros((nf, nf))
+    Qd[:nm, :nm] = Qc[:nm, :nm]
+    for i, (sig, tc) in ((nm, (p.gyro_bias_std, p.gyro_bias_time)), (nm + 1, (p.attitude_slow_std, p.attitude_time))):
         a = math.exp(-T / tc)
         Phi[i, i] = a
         Qd[i, i] = sig * sig * (1.0 - a * a)
-    H = np.zeros((3, 7))
-    H[0, 0], H[0, 6], H[1, 1], H[1, 5], H[2, 2] = 1.0, 1.0, 1.0, 1.0, 1.0
+    H = np.zeros((3, nf))
+    H[0, 0], H[0, nm + 1], H[1, 1], H[1, nm], H[2, 2] = 1.0, 1.0, 1.0, 1.0, 1.0
     R = np.diag([p.attitude_white_std ** 2, p.gyro_noise_density ** 2 / T, p.encoder_lsb ** 2 / 12.0 / 4.0])
-    Qs = 0.5 * (Qd + Qd.T) + 1e-16 * np.eye(7) * np.diag(Qd).max()
+    Qs = 0.5 * (Qd + Qd.T) + 1e-16 * np.eye(nf) * np.diag(Qd).max()
     P = linalg.solve_discrete_are(Phi.T, H.T, Qs, R)
     M = P @ H.T @ np.linalg.inv(H @ P @ H.T + R)
-    P_filt = (np.eye(7) - M @ H) @ P
+    P_filt = (np.eye(nf) - M @ H) @ P
     # the LQR on [x, r]
-    A8 = np.zeros((8, 8))
-    A8[:7, :7] = Phi
-    A8[:7, 7] = Gr
-    A8[7, 7] = 1.0
-    B8 = np.zeros(8)
-    B8[:7] = Gv
-    B8[7] = T
-    Q8 = np.zeros((8, 8))
+    na = nf + 1
+    A8 = np.zeros((na, na))
+    A8[:nf, :nf] = Phi
+    A8[:nf, nf] = Gr
+    A8[nf, nf] = 1.0
+    B8 = np.zeros(na)
+    B8[:nf] = Gv
+    B8[nf] = T
+    Q8 = np.zeros((na, na))
     Q8[0, 0] = 1.0 / p.angle_scale ** 2
     Q8[2, 2] = p.fin_weight / lift_max ** 2
-    Q8 += 1e-9 * np.diag([1.0 / p.angle_scale ** 2] * 8)  # keeps the Riccati equation regular
+    Q8 += 1e-9 * np.eye(na) / p.angle_scale ** 2  # keeps the Riccati equation regular
     r_v = rho / rate_max ** 2
     S = linalg.solve_discrete_are(A8, B8[:, None], Q8, np.array([[r_v]]))
     K = np.linalg.solve(B8[None, :] @ S @ B8[:, None] + r_v, B8[None, :] @ S @ A8)[0]
     return AxisDesign(Phi=Phi, Gr=Gr, Gv=Gv, H=H, Qd=Qd, R=R, M=M, P_pred=P, P_filt=P_filt, K=K,
                       A8=A8, B8=B8, Q8=Q8, r_v=r_v, S8=S)
+
+
+def roll_model(p: LqgParams, veh) -> dict:
+    """The roll row's inertia, damping and stiffness (the vehicle's, plus the wave loads' inertia)."""
+    a, b = veh.lateral_matrices()
+    return dict(inertia=a[1][1] + p.roll_added_inertia, damping=-veh.U0 * b[1][1], stiffness=veh.zG * veh.W)
+
+
+def pitch_model(p: LqgParams, veh) -> dict:
+    """The pitch model: the row's figures and, with ``pitch_heave``, the heave-pitch block's."""
+    c, d = veh.vertical_matrices()
+    u0 = veh.U0
+    out = dict(inertia=c[1][1] + p.pitch_added_inertia, damping=-u0 * d[1][1], stiffness=veh.zG * veh.W)
+    if p.pitch_heave:
+        out['heave'] = (c[0][0] + p.heave_added_mass, c[0][1], u0 * d[0][0], u0 * d[0][1], u0 * d[1][0])
+    return out
 
 
 class LawCore:
@@ -231,19 +281,18 @@ class LawCore:
         sched = min(1.0, (u0 / p.design_speed) ** 2)
         kw = dict(servo_T=self.Ts, T=self.T, p=p, rate_max=act.rate_max, lift_max=self.F)
         zgw = veh.zG * veh.W
-        self.roll = design_axis(inertia=a[1][1], damping=-u0 * b[1][1], stiffness=zgw, gain=g_r,
+        self.roll = design_axis(**roll_model(p, veh), gain=g_r,
                                 dist_w0=p.roll_dist_w0, dist_zeta=p.roll_dist_zeta, dist_std=p.roll_dist_std,
                                 rho=p.rho_roll / sched, **kw)
-        self.pitch = design_axis(inertia=c[1][1], damping=-u0 * d[1][1], stiffness=zgw, gain=g_p,
-                                 dist_w0=p.pitch_dist_w0, dist_zeta=p.pitch_dist_zeta, dist_std=p.pitch_dist_std,
-                                 rho=p.rho_pitch / sched, **kw)
+        self.pitch = design_axis(**pitch_model(p, veh), gain=g_p, dist_w0=p.pitch_dist_w0,
+                                 dist_zeta=p.pitch_dist_zeta, dist_std=p.pitch_dist_std, rho=p.rho_pitch / sched, **kw)
         self.reset()
 
     def reset(self) -> None:
         self.started = False
         self.t_last = -math.inf
-        self.z = [np.zeros(7), np.zeros(7)]  # predicted states (roll, pitch)
-        self.xf = [np.zeros(7), np.zeros(7)]
+        self.z = [np.zeros(self.roll.Phi.shape[0]), np.zeros(self.pitch.Phi.shape[0])]  # predicted (roll, pitch)
+        self.xf = [z.copy() for z in self.z]
         self.ref = np.zeros(4)  # each fin's servo reference as the law's commands left it
 
     def f(self, alpha: Array) -> Array:
@@ -277,7 +326,7 @@ class LawCore:
         y_p = np.array([x.theta, x.q, float(self.sd @ fm) / 4.0])
         if not self.started:
             for i, y in enumerate((y_r, y_p)):
-                z = np.zeros(7)
+                z = np.zeros(self.z[i].shape[0])
                 z[0], z[1], z[2] = y
                 self.z[i] = z
             self.ref = al.copy()
@@ -349,8 +398,8 @@ class LqgLaw(Law):
         al = c.check(x)
         xr, xp = c.estimate(x, al)
         rr, rp = c.mode_refs()
-        vr = -float(c.roll.K[:7] @ xr + c.roll.K[7] * rr)
-        vp = -float(c.pitch.K[:7] @ xp + c.pitch.K[7] * rp)
+        vr = -float(c.roll.K[:-1] @ xr + c.roll.K[-1] * rr)
+        vp = -float(c.pitch.K[:-1] @ xp + c.pitch.K[-1] * rp)
         cmd, sat, ar, ap = c.apply(rr + c.T * vr, rp + c.T * vp, al, x.mode)
         return LawOutput(tuple(float(v) for v in cmd), float(xr[0]), float(xp[0]), float(xr[4]), float(xp[4]),
                          ar * c.g_r, ap * c.g_p, bool(sat))

@@ -6,7 +6,7 @@ design and the measured solve times.
 
 - **Estimate**: the two axes' Kalman filters of :mod:`auv_controller.lqg` at the control period.
 - **Prediction model**: the same axes discretised at ``decimation`` control periods (dt_m),
-  stacked into one 16-state model [x_roll, r_roll, x_pitch, r_pitch] with the inputs
+  stacked into one model [x_roll, r_roll, x_pitch, r_pitch] with the inputs
   (v_roll, v_pitch), the modes' reference rates held over dt_m (the reference ramps). The
   wave-disturbance resonators are in the prediction: the controller acts on the predicted
   disturbance over the horizon.
@@ -42,7 +42,7 @@ from scipy import sparse
 from auv_core.spec import check_fields, param
 
 from .law import Law, LawContext, LawOutput, LawParamError, Sample
-from .lqg import AxisDesign, LawCore, LqgParams, design_axis
+from .lqg import AxisDesign, LawCore, LqgParams, design_axis, pitch_model, roll_model
 from .params import ControlMode
 
 __all__ = ['MpcParams', 'MpcLaw', 'timing_summary']
@@ -67,14 +67,16 @@ class MpcParams(LqgParams):
 
 
 def _stack(r: AxisDesign, p: AxisDesign) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    A = np.zeros((16, 16))
-    A[:8, :8], A[8:, 8:] = r.A8, p.A8
-    B = np.zeros((16, 2))
-    B[:8, 0], B[8:, 1] = r.B8, p.B8
-    Q = np.zeros((16, 16))
-    Q[:8, :8], Q[8:, 8:] = r.Q8, p.Q8
-    S = np.zeros((16, 16))
-    S[:8, :8], S[8:, 8:] = r.S8, p.S8
+    nr, npp = r.A8.shape[0], p.A8.shape[0]
+    n = nr + npp
+    A = np.zeros((n, n))
+    A[:nr, :nr], A[nr:, nr:] = r.A8, p.A8
+    B = np.zeros((n, 2))
+    B[:nr, 0], B[nr:, 1] = r.B8, p.B8
+    Q = np.zeros((n, n))
+    Q[:nr, :nr], Q[nr:, nr:] = r.Q8, p.Q8
+    S = np.zeros((n, n))
+    S[:nr, :nr], S[nr:, nr:] = r.S8, p.S8
     return A, B, Q, S
 
 
@@ -95,19 +97,19 @@ class MpcLaw(Law):
         self.core = c = LawCore(p, context)
         dt_m = p.decimation * context.T
         veh = context.vehicle
-        a, b = veh.lateral_matrices()
-        cm, dm = veh.vertical_matrices()
         u0 = veh.U0
         sched = min(1.0, (u0 / p.design_speed) ** 2)
         kw = dict(servo_T=c.Ts, T=dt_m, p=p, rate_max=c.rate_max, lift_max=c.F)
-        zgw = veh.zG * veh.W
-        dr = design_axis(inertia=a[1][1], damping=-u0 * b[1][1], stiffness=zgw, gain=c.g_r, dist_w0=p.roll_dist_w0,
+        dr = design_axis(**roll_model(p, veh), gain=c.g_r, dist_w0=p.roll_dist_w0,
                          dist_zeta=p.roll_dist_zeta, dist_std=p.roll_dist_std, rho=p.rho_roll / sched, **kw)
-        dp = design_axis(inertia=cm[1][1], damping=-u0 * dm[1][1], stiffness=zgw, gain=c.g_p, dist_w0=p.pitch_dist_w0,
+        dp = design_axis(**pitch_model(p, veh), gain=c.g_p, dist_w0=p.pitch_dist_w0,
                          dist_zeta=p.pitch_dist_zeta, dist_std=p.pitch_dist_std, rho=p.rho_pitch / sched, **kw)
         A, B, Q, S = _stack(dr, dp)
         N = p.horizon
-        nx = 16
+        nx = A.shape[0]
+        nr = dr.A8.shape[0]
+        ir, ip = nr - 1, nx - 1  # the modes' references
+        self._nr = nr
         # condensed prediction X_j = Ax^j X0 + sum A^(j-1-i) B U_i, j = 1..N
         Sx = np.zeros((N * nx, nx))
         Su = np.zeros((N * nx, 2 * N))  # U ordered [v_r(0), v_p(0), v_r(1), ...]
@@ -127,10 +129,10 @@ class MpcLaw(Law):
         self._F = Su.T @ Qbar @ Sx  # q = F X0
         # constraints: per step j the rows r_r + r_p, r_r - r_p (stops) and the bands
         Crow = np.zeros((4, nx))
-        Crow[0, 7], Crow[0, 15] = 1.0, 1.0
-        Crow[1, 7], Crow[1, 15] = 1.0, -1.0
-        Crow[2, 7], Crow[2, 2], Crow[2, 15], Crow[2, 10] = 1.0, -1.0, 1.0, -1.0
-        Crow[3, 7], Crow[3, 2], Crow[3, 15], Crow[3, 10] = 1.0, -1.0, -1.0, 1.0
+        Crow[0, ir], Crow[0, ip] = 1.0, 1.0
+        Crow[1, ir], Crow[1, ip] = 1.0, -1.0
+        Crow[2, ir], Crow[2, 2], Crow[2, ip], Crow[2, nr + 2] = 1.0, -1.0, 1.0, -1.0
+        Crow[3, ir], Crow[3, 2], Crow[3, ip], Crow[3, nr + 2] = 1.0, -1.0, -1.0, 1.0
         Cbar = np.kron(np.eye(N), Crow)
         G = Cbar @ Su
         self._CSx = Cbar @ Sx
@@ -150,8 +152,8 @@ class MpcLaw(Law):
         self._solver.setup(P=sparse.csc_matrix(np.triu(H)), q=q0, A=sparse.csc_matrix(Afull), l=l0, u=u0v,
                            eps_abs=p.eps, eps_rel=p.eps, max_iter=p.max_iter, warm_starting=True, polishing=False,
                            verbose=False)
-        self._K = np.zeros((2, 16))
-        self._K[0, :8], self._K[1, 8:] = c.roll.K, c.pitch.K  # the LQR fallback (at the control period)
+        self._K = np.zeros((2, nx))
+        self._K[0, :nr], self._K[1, nr:] = c.roll.K, c.pitch.K  # the LQR fallback (at the control period)
         self._k = 0
         self._v = np.zeros(2)
         self.solve_times: list[float] = []
@@ -191,7 +193,7 @@ class MpcLaw(Law):
                 self.fallbacks += 1
                 self._v = -(self._K @ X0)
         self._k += 1
-        rr, rp = X0[7], X0[15]
+        rr, rp = X0[self._nr - 1], X0[-1]
         cmd, sat, ar, ap = c.apply(rr + c.T * float(self._v[0]), rp + c.T * float(self._v[1]), al, x.mode)
         self.step_times.append(time.perf_counter() - t0)
         return LawOutput(tuple(float(v) for v in cmd), float(xr[0]), float(xp[0]), float(xr[4]), float(xp[4]),

@@ -1,4 +1,4 @@
-"""Command line of the SIL bench: ``sil experiment | campaign | run | params | presets | report | replay | play | sweep``.
+"""Command line of the SIL bench: ``sil experiment | campaign | run | params | presets | report | replay | play | sweep | score | leaderboard``.
 
 Run it as ``tools/ros2run auv_sil sil <command> ...`` (or ``ros2 run auv_sil sil ...`` on a
 full ROS 2 install, or ``python -m auv_sil.cli ...`` inside ``tools/with-env.sh``). Every
@@ -555,6 +555,8 @@ def build_parser() -> argparse.ArgumentParser:
     _add_bag_commands(sub, scenario_args, graph_args)
     from auv_sil.cli.sweep import add_parser as add_sweep_parser
     add_sweep_parser(sub)
+    from auv_sil.cli.score import add_parser as add_score_parser
+    add_score_parser(sub)
     return parser
 
 
