@@ -78,17 +78,24 @@ class LqgParams:
     # disturbance models: band-pass resonators (docs/reference_laws.md: fitted on OFF runs of
     # seeds 101-102, never the scored seeds, over both depths and the three headings)
     roll_dist_w0: float = param(1.6, unit='rad/s', low=0.05, high=20.0, doc='roll disturbance centre frequency',
-                                source='fit on OFF runs, seeds 101-102 (docs/reference_laws.md 2)')
+                                source='design: the fits on OFF runs of seed 101 give 1.0-1.35 rad/s over the six '
+                                       'conditions (tools/fit_law_disturbance.py, docs/reference_laws.md 2); set '
+                                       'above them with a wide band (zeta 0.5) to cover other headings and speeds')
     roll_dist_zeta: float = param(0.5, low=0.02, high=2.0, doc='roll disturbance damping ratio (band width)',
-                                  source='fit on OFF runs, seeds 101-102, widened to cover the headings')
-    roll_dist_std: float = param(60.0, unit='N m', low=0.0, high=1e5, low_open=True,
-                                 doc='roll disturbance moment std', source='fit on OFF runs, seeds 101-102')
+                                  source='design: the fits give 0.06-0.11 (narrow); widened to cover the headings')
+    roll_dist_std: float = param(150.0, unit='N m', low=0.0, high=1e5, low_open=True,
+                                 doc='roll disturbance moment std of the filter model',
+                                 source='design: the fits give 7-26 N m; the filter needs more (the 1-DOF row '
+                                        'misses couplings): 60 -> 73 %, 150 -> 87 %, 300 -> 91 % roll at 5 m 90 deg, '
+                                        'but 300 amplifies the 10 m 135 deg roll (60 s, seed 1)')
     pitch_dist_w0: float = param(1.6, unit='rad/s', low=0.05, high=20.0, doc='pitch disturbance centre frequency',
-                                 source='fit on OFF runs, seeds 101-102 (docs/reference_laws.md 2)')
+                                 source='design: fits 0.95-1.47 rad/s (tools/fit_law_disturbance.py), as roll')
     pitch_dist_zeta: float = param(0.5, low=0.02, high=2.0, doc='pitch disturbance damping ratio',
-                                   source='fit on OFF runs, seeds 101-102, widened to cover the headings')
-    pitch_dist_std: float = param(150.0, unit='N m', low=0.0, high=1e5, low_open=True,
-                                  doc='pitch disturbance moment std', source='fit on OFF runs, seeds 101-102')
+                                   source='design: fits 0.06-0.26, widened')
+    pitch_dist_std: float = param(3000.0, unit='N m', low=0.0, high=1e6, low_open=True,
+                                  doc='pitch disturbance moment std of the filter model',
+                                  source='design: fits 96-618 N m; 150 -> -60 %, 1000 -> -2 %, 3000 -> 39 % pitch at '
+                                         '5 m 90 deg (60 s, seed 1): the model misses much of the pitch dynamics')
     # the wave loads' body-inertia reaction (added to the vehicle's rigid-body + hydrodynamic inertia)
     roll_added_inertia: float = param(486.37, unit='kg m^2', low=0.0, high=1e6,
                                       doc='roll inertia the wave loads add (their -A_add nu_dot reaction)',
@@ -108,8 +115,8 @@ class LqgParams:
     rho_roll: float = param(1.0, low=1e-6, high=1e6,
                             doc='weight of the roll mode\'s fin rate (v / rate_max)^2 against the angle',
                             source='design: fin-rate rms <= 20 deg/s on the realistic preset (docs/reference_laws.md 3)')
-    rho_pitch: float = param(1.0, low=1e-6, high=1e6, doc='weight of the pitch mode\'s fin rate',
-                             source='design (docs/reference_laws.md 3)')
+    rho_pitch: float = param(3.0, low=1e-6, high=1e6, doc='weight of the pitch mode\'s fin rate',
+                             source='design: fin-rate rms about 20 deg/s with pitch_dist_std 3000 (docs/reference_laws.md 3)')
     fin_weight: float = param(0.01, low=0.0, high=1e6,
                               doc='weight of the mode lift (a / F)^2: keeps the fins off the stops',
                               source='design (docs/reference_laws.md 3)')

@@ -74,10 +74,18 @@ def score_plan(setup: ScoreSetup):
             base[f'law_params.{k}'] = v
     modes = ['off'] if setup.law == 'off' else (['off', 'integrated'] + (['roll_only'] if setup.roll_only else []))
     spec = parse_spec({'description': f'score of {setup.law}', 'base': base,
-                       'zip': {'depth_m': [c[0] for c in setup.conditions],
-                               'encounter_deg': [c[1] for c in setup.conditions]},
-                       'grid': {'mode': modes}, 'seeds': setup.seeds}, source='score')
+                       **_condition_axes(setup.conditions, modes), 'seeds': setup.seeds}, source='score')
     return make_plan(spec, max_runs=None)
+
+
+def _condition_axes(conditions: Sequence[tuple[float, float]], modes: list[str]) -> dict[str, Any]:
+    """The spec's axes: a grid when the conditions are the full depth x heading product, else a zip."""
+    depths = list(dict.fromkeys(c[0] for c in conditions))
+    angles = list(dict.fromkeys(c[1] for c in conditions))
+    if len(set(conditions)) == len(depths) * len(angles) == len(conditions):
+        return {'grid': {'depth_m': depths, 'encounter_deg': angles, 'mode': modes}}
+    return {'zip': {'depth_m': [c[0] for c in conditions], 'encounter_deg': [c[1] for c in conditions]},
+            'grid': {'mode': modes}}
 
 
 def bound_key(s) -> str:
