@@ -77,22 +77,22 @@ class LqgParams:
                                source='12-bit encoder over a turn (FinEncoderParams, docs/realistic-vehicle.md)')
     # disturbance models: band-pass resonators (docs/reference_laws.md: fitted on OFF runs of
     # seeds 101-102, never the scored seeds, over both depths and the three headings)
-    roll_dist_w0: float = param(1.6, unit='rad/s', low=0.05, high=20.0, doc='roll disturbance centre frequency',
+    roll_dist_w0: float = param(1.2, unit='rad/s', low=0.05, high=20.0, doc='roll disturbance centre frequency',
                                 source='design: the fits on OFF runs of seed 101 give 1.0-1.35 rad/s over the six '
                                        'conditions (tools/fit_law_disturbance.py, docs/reference_laws.md 2); set '
                                        'above them with a wide band (zeta 0.5) to cover other headings and speeds')
-    roll_dist_zeta: float = param(0.5, low=0.02, high=2.0, doc='roll disturbance damping ratio (band width)',
+    roll_dist_zeta: float = param(0.1, low=0.02, high=2.0, doc='roll disturbance damping ratio (band width)',
                                   source='design: the fits give 0.06-0.11 (narrow); widened to cover the headings')
-    roll_dist_std: float = param(150.0, unit='N m', low=0.0, high=1e5, low_open=True,
+    roll_dist_std: float = param(20.0, unit='N m', low=0.0, high=1e5, low_open=True,
                                  doc='roll disturbance moment std of the filter model',
                                  source='design: the fits give 7-26 N m; the filter needs more (the 1-DOF row '
                                         'misses couplings): 60 -> 73 %, 150 -> 87 %, 300 -> 91 % roll at 5 m 90 deg, '
                                         'but 300 amplifies the 10 m 135 deg roll (60 s, seed 1)')
-    pitch_dist_w0: float = param(1.6, unit='rad/s', low=0.05, high=20.0, doc='pitch disturbance centre frequency',
+    pitch_dist_w0: float = param(1.2, unit='rad/s', low=0.05, high=20.0, doc='pitch disturbance centre frequency',
                                  source='design: fits 0.95-1.47 rad/s (tools/fit_law_disturbance.py), as roll')
-    pitch_dist_zeta: float = param(0.5, low=0.02, high=2.0, doc='pitch disturbance damping ratio',
+    pitch_dist_zeta: float = param(0.1, low=0.02, high=2.0, doc='pitch disturbance damping ratio',
                                    source='design: fits 0.06-0.26, widened')
-    pitch_dist_std: float = param(3000.0, unit='N m', low=0.0, high=1e6, low_open=True,
+    pitch_dist_std: float = param(300.0, unit='N m', low=0.0, high=1e6, low_open=True,
                                   doc='pitch disturbance moment std of the filter model',
                                   source='design: fits 96-618 N m; 150 -> -60 %, 1000 -> -2 %, 3000 -> 39 % pitch at '
                                          '5 m 90 deg (60 s, seed 1): the model misses much of the pitch dynamics')
@@ -108,6 +108,27 @@ class LqgParams:
     pitch_heave: bool = param(True, doc='pitch model with the heave-pitch coupling (hidden heave velocity w) '
                               'instead of the 1-DOF row',
                               source='docs/bounds.md 1a: the 1-DOF pitch row misses the heave coupling')
+    # the sea-adaptive disturbance model (docs/reference_laws.md 2)
+    adapt: bool = param(True, doc='schedule each axis\' disturbance model (centre frequency and std) on the '
+                        'measured sea: a band-pass bank on the row\'s residual moment picks the frequency, its rms '
+                        'the std; the fixed *_dist_* figures are used until adapt_warmup',
+                        source='design: the fitted narrow models reach 89-98 % roll (10 m 135 deg, 5 m 90 deg) '
+                               'where one fixed model reaches 12-91 %; the sea is not known to the vehicle')
+    adapt_time: float = param(30.0, unit='s', low=1.0, high=1e4, doc='averaging time of the sea estimate',
+                              source='design: about ten encounter periods')
+    adapt_warmup: float = param(20.0, unit='s', low=0.0, high=1e4, doc='time before the first switch',
+                                source='design')
+    adapt_period: float = param(5.0, unit='s', low=0.1, high=1e4, doc='least time between two switches',
+                                source='design')
+    adapt_w_min: float = param(0.5, unit='rad/s', low=0.05, high=20.0, doc='lowest centre frequency of the bank',
+                               source='design: below the slowest encounter of docs/model.md 1.2 (0.85 rad/s)')
+    adapt_w_max: float = param(2.5, unit='rad/s', low=0.1, high=50.0, doc='highest centre frequency of the bank',
+                               source='design: the fitted peaks are 0.95-1.47 rad/s (docs/reference_laws.md 2); '
+                                      'with 4 rad/s the residual\'s high-frequency floor (fin flapping, noise) '
+                                      'won at 10 m 135 deg')
+    adapt_n_w: int = param(14, low=2, high=64, doc='centre frequencies of the bank (log spaced)', source='design')
+    adapt_std_gain: float = param(1.0, low=0.1, high=100.0,
+                                  doc='factor on the measured residual std for the model\'s std', source='design')
     # cost
     angle_scale: float = param(0.1 * _DEG, unit='rad', low=1e-6, high=1.0,
                                doc='angle that costs as much as the full fin rate (cost angle^2 / scale^2)',
@@ -239,6 +260,77 @@ def design_axis(*, inertia: float, damping: float, stiffness: float, gain: float
                       A8=A8, B8=B8, Q8=Q8, r_v=r_v, S8=S)
 
 
+class SeaAnalyser:
+    """The measured sea per axis: the row's residual moment E = I rate' + c rate + k angle - g a
+    (gyro, AHRS, encoders), through a bank of band-pass filters (unit peak gain, damping 0.1) at
+    log-spaced centre frequencies; exponential averages of each output's power and of the
+    residual's own (0.2-6 rad/s band) power. :meth:`models` gives per axis (w0, std): the bank's
+    strongest frequency, and the residual's rms on a grid of factor sqrt(2)."""
+
+    def __init__(self, p: LqgParams, T: float, models: dict) -> None:
+        from scipy import signal
+
+        self.p = p
+        self.T = T
+        self.w = np.geomspace(p.adapt_w_min, p.adapt_w_max, p.adapt_n_w)
+        self.rows = {}
+        for axis, m in models.items():
+            self.rows[axis] = (m['inertia'], m['damping'], m['stiffness'], m['gain'])
+        coefs = []
+        for wj in self.w:
+            b, a = signal.bilinear([2 * 0.1 * wj, 0.0], [1.0, 2 * 0.1 * wj, wj * wj], fs=1.0 / T)
+            coefs.append((b, a))
+        self.b = np.array([c[0] for c in coefs])  # (n, 3)
+        self.a = np.array([c[1] for c in coefs])
+        # the broad band: a second-order band-pass 0.2-6 rad/s (high-pass x low-pass)
+        bb, ab = signal.butter(2, [0.2, 6.0], btype='bandpass', analog=True)
+        self.bb, self.ab = signal.bilinear(bb, ab, fs=1.0 / T)
+        self.alpha = T / p.adapt_time
+        self.reset()
+
+    def reset(self) -> None:
+        n = len(self.w)
+        self.zi = {ax: np.zeros((2, n)) for ax in self.rows}
+        self.zb = {ax: np.zeros(len(self.ab) - 1) for ax in self.rows}
+        self.pw = {ax: np.zeros(n) for ax in self.rows}
+        self.pb = {ax: 0.0 for ax in self.rows}
+        self.prev: dict[str, float] | None = None
+        self.n = 0
+
+    def update(self, t: float, y_r: Array, y_p: Array) -> None:
+        rates = {'roll': float(y_r[1]), 'pitch': float(y_p[1])}
+        if self.prev is None:
+            self.prev = rates
+            return
+        al = self.alpha
+        for ax, y in (('roll', y_r), ('pitch', y_p)):
+            inertia, damping, stiffness, gain = self.rows[ax]
+            e = (inertia * (rates[ax] - self.prev[ax]) / self.T + damping * rates[ax] + stiffness * float(y[0])
+                 - gain * float(y[2]))
+            z = self.zi[ax]
+            out = self.b[:, 0] * e + z[0]
+            z[0] = self.b[:, 1] * e - self.a[:, 1] * out + z[1]
+            z[1] = self.b[:, 2] * e - self.a[:, 2] * out
+            self.pw[ax] += al * (out * out - self.pw[ax])
+            zb = self.zb[ax]
+            ob = self.bb[0] * e + zb[0]
+            for i in range(len(zb)):
+                zb[i] = self.bb[i + 1] * e - self.ab[i + 1] * ob + (zb[i + 1] if i + 1 < len(zb) else 0.0)
+            self.pb[ax] += al * (ob * ob - self.pb[ax])
+        self.prev = rates
+        self.n += 1
+
+    def models(self) -> dict[str, tuple[float, float]]:
+        out = {}
+        for ax in self.rows:
+            j = int(np.argmax(self.pw[ax]))
+            # a resonator process through the same-shaped band-pass keeps about half its variance
+            std = self.p.adapt_std_gain * math.sqrt(max(2.0 * float(self.pw[ax][j]), 1e-12))
+            q = 2.0 ** (round(2.0 * math.log2(std)) / 2.0)
+            out[ax] = (float(self.w[j]), float(q))
+        return out
+
+
 def roll_model(p: LqgParams, veh) -> dict:
     """The roll row's inertia, damping and stiffness (the vehicle's, plus the wave loads' inertia)."""
     a, b = veh.lateral_matrices()
@@ -286,18 +378,39 @@ class LawCore:
         self.T = ctx.T
         # the cost follows the lift: at a lower speed the same rho asks less of the fins
         sched = min(1.0, (u0 / p.design_speed) ** 2)
-        kw = dict(servo_T=self.Ts, T=self.T, p=p, rate_max=act.rate_max, lift_max=self.F)
-        zgw = veh.zG * veh.W
-        self.roll = design_axis(**roll_model(p, veh), gain=g_r,
-                                dist_w0=p.roll_dist_w0, dist_zeta=p.roll_dist_zeta, dist_std=p.roll_dist_std,
-                                rho=p.rho_roll / sched, **kw)
-        self.pitch = design_axis(**pitch_model(p, veh), gain=g_p, dist_w0=p.pitch_dist_w0,
-                                 dist_zeta=p.pitch_dist_zeta, dist_std=p.pitch_dist_std, rho=p.rho_pitch / sched, **kw)
+        self._kw = dict(servo_T=self.Ts, p=p, rate_max=act.rate_max, lift_max=self.F)
+        self._models = {'roll': dict(**roll_model(p, veh), gain=g_r, rho=p.rho_roll / sched, zeta=p.roll_dist_zeta),
+                        'pitch': dict(**pitch_model(p, veh), gain=g_p, rho=p.rho_pitch / sched,
+                                      zeta=p.pitch_dist_zeta)}
+        self._cache: dict[tuple, AxisDesign] = {}
+        self.default_dist = {'roll': (p.roll_dist_w0, p.roll_dist_std), 'pitch': (p.pitch_dist_w0, p.pitch_dist_std)}
+        self.roll = self.design('roll', *self.default_dist['roll'])
+        self.pitch = self.design('pitch', *self.default_dist['pitch'])
+        self.analyser = SeaAnalyser(p, self.T, self._models) if p.adapt else None
         self.reset()
+
+    def design(self, axis: str, w0: float, std: float, T: float | None = None) -> AxisDesign:
+        """The axis' design for the disturbance model (w0, std) at period T (cached)."""
+        T = self.T if T is None else T
+        key = (axis, round(w0, 9), round(std, 9), T)
+        d = self._cache.get(key)
+        if d is None:
+            m = dict(self._models[axis])
+            zeta = m.pop('zeta')
+            d = design_axis(**m, dist_w0=w0, dist_zeta=zeta, dist_std=std, T=T, **self._kw)
+            self._cache[key] = d
+        return d
 
     def reset(self) -> None:
         self.started = False
         self.t_last = -math.inf
+        self.roll = self.design('roll', *self.default_dist['roll'])
+        self.pitch = self.design('pitch', *self.default_dist['pitch'])
+        self.dist = dict(self.default_dist)  # the disturbance models in use: axis -> (w0, std)
+        self.version = 0  # counts the switches of design (the MPC rebuilds its QP on a change)
+        self.t_switch = -math.inf
+        if self.analyser is not None:
+            self.analyser.reset()
         self.z = [np.zeros(self.roll.Phi.shape[0]), np.zeros(self.pitch.Phi.shape[0])]  # predicted (roll, pitch)
         self.xf = [z.copy() for z in self.z]
         self.ref = np.zeros(4)  # each fin's servo reference as the law's commands left it
@@ -338,6 +451,8 @@ class LawCore:
                 self.z[i] = z
             self.ref = al.copy()
             self.started = True
+        if self.analyser is not None:
+            self._adapt(x, y_r, y_p)
         out = []
         for i, (dsg, y) in enumerate(((self.roll, y_r), (self.pitch, y_p))):
             z = self.z[i]
@@ -346,6 +461,20 @@ class LawCore:
             out.append(xf)
         self.t_last = float(x.t)
         return out[0], out[1]
+
+    def _adapt(self, x: Sample, y_r: Array, y_p: Array) -> None:
+        an = self.analyser
+        an.update(float(x.t), y_r, y_p)
+        p = self.p
+        if x.t < p.adapt_warmup or x.t - self.t_switch < p.adapt_period or an.n < 2:
+            return
+        new = an.models()
+        if new != self.dist:
+            self.dist = new
+            self.roll = self.design('roll', *new['roll'])
+            self.pitch = self.design('pitch', *new['pitch'])
+            self.version += 1
+        self.t_switch = float(x.t)
 
     def mode_refs(self) -> tuple[float, float]:
         """The modes' references (lift units) of the fins' current references."""
@@ -393,9 +522,14 @@ class LqgLaw(Law):
     Params = LqgParams
     inputs = frozenset()
 
+    last = None  # a weakref to the most recent instance (a study reads its sea estimate)
+
     def __init__(self, params: LqgParams, context: LawContext) -> None:
+        import weakref
+
         super().__init__(params, context)
         self.core = LawCore(params.validate(), context)
+        LqgLaw.last = weakref.ref(self) if False else (lambda o=self: o)
 
     def reset(self) -> None:
         self.core.reset()

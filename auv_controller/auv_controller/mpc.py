@@ -91,33 +91,38 @@ class MpcLaw(Law):
 
     def __init__(self, params: MpcParams, context: LawContext) -> None:
         super().__init__(params, context)
+        p = params.validate()
+        self.core = LawCore(p, context)
+        self.solve_times: list[float] = []
+        self.step_times: list[float] = []
+        self.fallbacks = 0
+        self.rebuilds = 0
+        self._built = -1
+        self._build()
+        self._k = 0
+        self._v = np.zeros(2)
+        MpcLaw.last = (lambda o=self: o)
+
+    def _build(self) -> None:
+        """The condensed QP of the core's current disturbance models (set up once per model)."""
         import osqp  # the controller package's solver dependency (rosdep key python3-osqp)
 
-        p = params.validate()
-        self.core = c = LawCore(p, context)
-        dt_m = p.decimation * context.T
-        veh = context.vehicle
-        u0 = veh.U0
-        sched = min(1.0, (u0 / p.design_speed) ** 2)
-        kw = dict(servo_T=c.Ts, T=dt_m, p=p, rate_max=c.rate_max, lift_max=c.F)
-        dr = design_axis(**roll_model(p, veh), gain=c.g_r, dist_w0=p.roll_dist_w0,
-                         dist_zeta=p.roll_dist_zeta, dist_std=p.roll_dist_std, rho=p.rho_roll / sched, **kw)
-        dp = design_axis(**pitch_model(p, veh), gain=c.g_p, dist_w0=p.pitch_dist_w0,
-                         dist_zeta=p.pitch_dist_zeta, dist_std=p.pitch_dist_std, rho=p.rho_pitch / sched, **kw)
+        p, c = self.params, self.core
+        dt_m = p.decimation * c.T
+        dr = c.design('roll', *c.dist['roll'], T=dt_m)
+        dp = c.design('pitch', *c.dist['pitch'], T=dt_m)
         A, B, Q, S = _stack(dr, dp)
         N = p.horizon
         nx = A.shape[0]
         nr = dr.A8.shape[0]
         ir, ip = nr - 1, nx - 1  # the modes' references
         self._nr = nr
-        # condensed prediction X_j = Ax^j X0 + sum A^(j-1-i) B U_i, j = 1..N
+        # condensed prediction X_j = A^j X0 + sum A^(j-1-i) B U_i, j = 1..N
         Sx = np.zeros((N * nx, nx))
         Su = np.zeros((N * nx, 2 * N))  # U ordered [v_r(0), v_p(0), v_r(1), ...]
-        Ak = np.eye(nx)
         powers = [np.eye(nx)]
         for _ in range(N):
-            Ak = A @ Ak
-            powers.append(Ak)
+            powers.append(A @ powers[-1])
         for j in range(1, N + 1):
             Sx[(j - 1) * nx:j * nx] = powers[j]
             for i in range(j):
@@ -127,7 +132,7 @@ class MpcLaw(Law):
         H = Su.T @ Qbar @ Su + Rbar
         H = 0.5 * (H + H.T)
         self._F = Su.T @ Qbar @ Sx  # q = F X0
-        # constraints: per step j the rows r_r + r_p, r_r - r_p (stops) and the bands
+        # constraints per step j: the stops (r_r + r_p, r_r - r_p) and the servo's linear band
         Crow = np.zeros((4, nx))
         Crow[0, ir], Crow[0, ip] = 1.0, 1.0
         Crow[1, ir], Crow[1, ip] = 1.0, -1.0
@@ -136,33 +141,25 @@ class MpcLaw(Law):
         Cbar = np.kron(np.eye(N), Crow)
         G = Cbar @ Su
         self._CSx = Cbar @ Sx
-        lim = np.tile([c.F, c.F, c.band, c.band], N)
-        self._lim = lim
-        # input bounds (roll-only: the pitch inputs fixed at zero); generous otherwise
+        self._lim = np.tile([c.F, c.F, c.band, c.band], N)
         vmax = 10.0 * c.rate_max
-        self._roll_only = context.mode is ControlMode.ROLL_ONLY
-        ub = np.tile([vmax, 0.0 if self._roll_only else vmax], N)
-        self._ub = ub
+        roll_only = self.context.mode is ControlMode.ROLL_ONLY
+        self._ub = np.tile([vmax, 0.0 if roll_only else vmax], N)
         Afull = np.vstack([G, np.eye(2 * N)])
-        self._n_c = G.shape[0]
         self._solver = osqp.OSQP()
-        q0 = np.zeros(2 * N)
-        l0 = np.concatenate([-lim, -ub])
-        u0v = np.concatenate([lim, ub])
-        self._solver.setup(P=sparse.csc_matrix(np.triu(H)), q=q0, A=sparse.csc_matrix(Afull), l=l0, u=u0v,
+        self._solver.setup(P=sparse.csc_matrix(np.triu(H)), q=np.zeros(2 * N), A=sparse.csc_matrix(Afull),
+                           l=np.concatenate([-self._lim, -self._ub]), u=np.concatenate([self._lim, self._ub]),
                            eps_abs=p.eps, eps_rel=p.eps, max_iter=p.max_iter, warm_starting=True, polishing=False,
                            verbose=False)
         self._K = np.zeros((2, nx))
         self._K[0, :nr], self._K[1, nr:] = c.roll.K, c.pitch.K  # the LQR fallback (at the control period)
-        self._k = 0
-        self._v = np.zeros(2)
-        self.solve_times: list[float] = []
-        self.step_times: list[float] = []
-        self.fallbacks = 0
-        MpcLaw.last = weakref.ref(self)
+        self._built = c.version
+        self.rebuilds += 1
 
     def reset(self) -> None:
         self.core.reset()
+        if self._built != self.core.version:
+            self._build()
         self._k = 0
         self._v = np.zeros(2)
 
@@ -175,6 +172,8 @@ class MpcLaw(Law):
         c = self.core
         al = c.check(x)
         xr, xp = c.estimate(x, al)
+        if self._built != c.version:  # the sea model switched: the QP of the new model
+            self._build()
         X0 = self._state(xr, xp)
         if self._k % self.params.decimation == 0:
             q = self._F @ X0
