@@ -136,14 +136,18 @@ class LqgParams:
     rho_roll: float = param(1.0, low=1e-6, high=1e6,
                             doc='weight of the roll mode\'s fin rate (v / rate_max)^2 against the angle',
                             source='design: fin-rate rms <= 20 deg/s on the realistic preset (docs/reference_laws.md 3)')
-    rho_pitch: float = param(3.0, low=1e-6, high=1e6, doc='weight of the pitch mode\'s fin rate',
-                             source='design: fin-rate rms about 20 deg/s with pitch_dist_std 3000 (docs/reference_laws.md 3)')
+    rho_pitch: float = param(10.0, low=1e-6, high=1e6, doc='weight of the pitch mode\'s fin rate',
+                             source='design, 100 s records, seed 1, adaptive models: pitch at 5 m 90 deg '
+                                    '3 -> 1 %, 10 -> 17 %, 30 -> 25 %, 100 -> 15 %; at 10 m 135 deg 3 -> 44 %, '
+                                    '30 -> 14 %; at 5 m 45 deg 3 -> 32 %, 30 -> 23 % (docs/reference_laws.md 3)')
     fin_weight: float = param(0.01, low=0.0, high=1e6,
                               doc='weight of the mode lift (a / F)^2: keeps the fins off the stops',
                               source='design (docs/reference_laws.md 3)')
-    pitch_share: float = param(0.7, low=0.0, high=1.0,
-                               doc='largest fraction of the lift limit the pitch mode may use (roll priority)',
-                               source='design, as observer_smc')
+    pitch_share: float = param(1.0, low=0.0, high=1.0,
+                               doc='largest fraction of the lift limit the pitch mode may use (roll has priority '
+                                   'within it)',
+                               source='design: the roll demand is small against the authority (fits 7-26 N m of '
+                                      '126 N m); pitch at 5 m 90 deg, rho_pitch 10: 0.7 -> 17 %, 1.0 -> 17 %')
     design_speed: float = param(1.832, unit='m/s', low=0.1, high=10.0,
                                 doc='speed the cost is designed at; the model itself is at the vehicle\'s U0',
                                 source='the seed\'s U0')
