@@ -311,6 +311,8 @@ class SeaAnalyser:
             inertia, damping, stiffness, gain = self.rows[ax]
             e = (inertia * (rates[ax] - self.prev[ax]) / self.T + damping * rates[ax] + stiffness * float(y[0])
                  - gain * float(y[2]))
+            if not abs(e) < 1e9:  # an absurd sample (finite but out of any sea): not a sea estimate
+                continue
             z = self.zi[ax]
             out = self.b[:, 0] * e + z[0]
             z[0] = self.b[:, 1] * e - self.a[:, 1] * out + z[1]
@@ -461,6 +463,10 @@ class LawCore:
         for i, (dsg, y) in enumerate(((self.roll, y_r), (self.pitch, y_p))):
             z = self.z[i]
             xf = z + dsg.M @ (y - dsg.H @ z)
+            if not np.all(np.abs(xf) < 1e6):  # an absurd sample drove the filter out: re-start it
+                self.started = False
+                raise LawInputError(f'filter state out of range after the sample (phi, theta, p, q) = '
+                                    f'{(x.phi, x.theta, x.p, x.q)}; the filters re-start')
             self.xf[i] = xf
             out.append(xf)
         self.t_last = float(x.t)

@@ -127,6 +127,13 @@ class ObserverSmcParams:
     servo_lead: float = param(0.0, low=0.0, high=1.0,
                               doc='fraction of the servo time constant the reference leads by (0: none)',
                               source='design')
+    demand_lowpass: float = param(10.0, unit='rad/s', low=0.0, high=1000.0,
+                                  doc='corner of a second-order (critically damped) low-pass on the demanded '
+                                      'moments, against the gyro noise the observer passes to the fins (0: none)',
+                                  source='issue 25 (docs/reference_laws.md 4), realistic preset, 100 s, seed 1, '
+                                         'roll / pitch % and fin-rate rms: 5 m 90 deg: 0 -> 94.2 / 54.8, 37.0 deg/s; '
+                                         '10 -> 95.5 / 57.7, 22.7; 7 -> 94.7 / 56.2, 20.9; 5 -> 91.8 / 49.6, 19.7; '
+                                         '10 m 135 deg: 0 -> 40.9 / 65.5, 40.1; 10 -> 41.9 / 77.3, 22.8')
     # the controller's model against the plant's (robustness studies; 1: the plant's own)
     model_inertia_scale: float = param(1.0, low=0.1, high=10.0, doc='factor on the model inertias I_r, I_p',
                                        source='1: the plant\'s a22, c22')
@@ -279,6 +286,7 @@ class ObserverSmcController:
         self.ref = [0.0] * 4
         self.ref_rate = [0.0] * 4  # the rate commanded last period (the servo reference's ramp)
         self.alpha_des_prev = [0.0] * 4
+        self.lp = [0.0, 0.0, 0.0, 0.0]  # the demand low-pass: (K stage 1, K stage 2, M stage 1, M stage 2)
 
     def _f(self, alpha: float) -> float:
         return math.sin(alpha) * math.cos(alpha) if self.lift.law == 'sincos' else alpha
@@ -341,6 +349,14 @@ class ObserverSmcController:
         m_des = -d_mh - self.I_p * (lw.lambda_pitch * q_f + lw.k_pitch * s2 + lw.eta_pitch * _sat(s2 / lw.boundary))
         k_des *= self.schedule
         m_des *= self.schedule
+        if lw.demand_lowpass > 0.0:  # two first-order stages (backward Euler), unit DC gain
+            a = 1.0 / (1.0 + lw.demand_lowpass * self.T)
+            lp = self.lp
+            lp[0] = a * lp[0] + (1.0 - a) * k_des
+            lp[1] = a * lp[1] + (1.0 - a) * lp[0]
+            lp[2] = a * lp[2] + (1.0 - a) * m_des
+            lp[3] = a * lp[3] + (1.0 - a) * lp[2]
+            k_des, m_des = lp[1], lp[3]
         if mode is ControlMode.OFF:
             k_des = m_des = 0.0
         elif mode is ControlMode.ROLL_ONLY:
