@@ -88,9 +88,10 @@ def axis_model(axis: str, *, speed: float | None = None, T: float = 0.01, law: O
 
 
 # state layout: plant [x, x', a, r, rho] (5), controller [x_c, rate_hat, d_hat, d_rate, hx_y, hx_prev,
-# hd_y, hd_prev, r_hat, rho_hat] (10; r_hat, rho_hat: the reference and ramp rate the controller's
-# own commands left), then the measurement delay line (3 per sample: x, x', a)
-_NP, _NC = 5, 10
+# hd_y, hd_prev, r_hat, rho_hat, lp1, lp2] (12; r_hat, rho_hat: the reference and ramp rate the
+# controller's own commands left; lp1, lp2: the demand low-pass), then the measurement delay line
+# (3 per sample: x, x', a)
+_NP, _NC = 5, 12
 
 
 def _plant_matrices(m: AxisModel) -> NDArray[np.float64]:
@@ -162,7 +163,13 @@ def _step(m: AxisModel, Phi: NDArray[np.float64], x: NDArray[np.float64], u_in: 
     eta = lw.eta_roll if m.axis == 'roll' else lw.eta_pitch
     s = c[1] + lam * ang_h
     m_des = -d_h - Im * (lam * c[1] + k * s + (eta / lw.boundary) * s)
-    u_out = m.schedule * m_des / m.gain
+    m_des = m.schedule * m_des
+    if lw.demand_lowpass > 0.0:  # as ObserverSmcController: two first-order stages
+        al = 1.0 / (1.0 + lw.demand_lowpass * T)
+        c[10] = al * c[10] + (1.0 - al) * m_des
+        c[11] = al * c[11] + (1.0 - al) * c[10]
+        m_des = c[11]
+    u_out = m_des / m.gain
     u = u_out if u_in is None else u_in
     # the controller's model of the reference follows the command applied (closed: its own)
     c[9] = (u - c[8]) / T

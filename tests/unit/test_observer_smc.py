@@ -194,7 +194,9 @@ def test_linear_model_reproduces_the_closed_loop_and_has_margins() -> None:
         assert a.stable and a.open_loop_stable
         assert a.gain_margin_db >= 20.0 and a.phase_margin_deg >= 60.0 and a.delay_margin_s >= 0.5, a
         assert analyse(axis_model(axis, speed=0.5)).stable
-    # the unscheduled law is unstable at 0.5 m/s (the flapping reaction dwarfs the lift there)
-    unscheduled = ObserverSmcParams(design_speed=0.5)
+    # the unscheduled law without the demand low-pass is unstable at 0.5 m/s (the flapping reaction
+    # dwarfs the lift there; the pole is at the Nyquist frequency, which the low-pass of issue 25
+    # removes: with it the unscheduled loop is stable, gain margin 24.6 dB)
+    unscheduled = ObserverSmcParams(design_speed=0.5, demand_lowpass=0.0)
     assert not analyse(axis_model('roll', speed=0.5, law=unscheduled)).stable or \
         analyse(axis_model('roll', speed=0.5, law=unscheduled)).gain_margin_db < 6.0
