@@ -13,6 +13,7 @@
   <exec_depend>auv_bag</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
+  <exec_depend>python3-osqp-pip</exec_depend>
   <exec_depend>auv_stab_msgs</exec_depend>
   <exec_depend>geometry_msgs</exec_depend>
   <exec_depend>nav_msgs</exec_depend>

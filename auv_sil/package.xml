@@ -22,6 +22,7 @@
   <!-- Python libraries. python3-dask-distributed-pip is not in the ROS rosdep database: tools/rosdep.yaml defines it. -->
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
+  <exec_depend>python3-osqp-pip</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
   <exec_depend>python3-dask-distributed-pip</exec_depend>

@@ -43,7 +43,7 @@ from dataclasses import dataclass, field
 
 #: Python import name -> rosdep key. The keys are those of ros/rosdistro's rosdep/python.yaml
 #: where one exists; ``tools/rosdep.yaml`` defines the others (python3-zstandard, python3-lz4,
-#: python3-mcap-pip, python3-foxglove-sdk-pip, python3-dask-distributed-pip), as a stock ROS 2 Jazzy rosdep database has no key for them.
+#: python3-mcap-pip, python3-foxglove-sdk-pip, python3-dask-distributed-pip, python3-osqp-pip), as a stock ROS 2 Jazzy rosdep database has no key for them.
 IMPORT_KEYS: dict[str, str] = {
     'numpy': 'python3-numpy',
     'scipy': 'python3-scipy',
@@ -59,6 +59,7 @@ IMPORT_KEYS: dict[str, str] = {
     'foxglove': 'python3-foxglove-sdk-pip',
     'dask': 'python3-dask-distributed-pip',
     'distributed': 'python3-dask-distributed-pip',
+    'osqp': 'python3-osqp-pip',
 }
 
 #: The workspace's packages: the directories of the repository root that hold a package.xml.

@@ -3,7 +3,7 @@
 # before `rosdep install`:
 #   echo "yaml file://$PWD/tools/rosdep.yaml" | sudo tee /etc/ros/rosdep/sources.list.d/50-auv-stab-sil.list
 #   rosdep update
-# (apt package names as in Debian 12 and Ubuntu 24.04; mcap, foxglove-sdk and dask/distributed at the pinned versions are on PyPI only, hence the -pip keys,
+# (apt package names as in Debian 12 and Ubuntu 24.04; mcap, foxglove-sdk, dask/distributed and osqp at the pinned versions are on PyPI only, hence the -pip keys,
 # the rosdistro convention for pip-only keys.)
 python3-lz4:
   debian: [python3-lz4]
@@ -32,3 +32,10 @@ python3-dask-distributed-pip:
   ubuntu:
     pip:
       packages: [dask, distributed]
+python3-osqp-pip:
+  debian:
+    pip:
+      packages: [osqp]
+  ubuntu:
+    pip:
+      packages: [osqp]
