@@ -114,6 +114,8 @@ class LqgParams:
                         'the std; the fixed *_dist_* figures are used until adapt_warmup',
                         source='design: the fitted narrow models reach 89-98 % roll (10 m 135 deg, 5 m 90 deg) '
                                'where one fixed model reaches 12-91 %; the sea is not known to the vehicle')
+    adapt_pitch: bool = param(True, doc='adapt the pitch model too (false: the fixed pitch_dist_* model)',
+                              source='design')
     adapt_time: float = param(30.0, unit='s', low=1.0, high=1e4, doc='averaging time of the sea estimate',
                               source='design: about ten encounter periods')
     adapt_warmup: float = param(20.0, unit='s', low=0.0, high=1e4, doc='time before the first switch',
@@ -479,6 +481,8 @@ class LawCore:
         if x.t < p.adapt_warmup or x.t - self.t_switch < p.adapt_period or an.n < 2:
             return
         new = an.models()
+        if not p.adapt_pitch:
+            new['pitch'] = self.default_dist['pitch']
         if new != self.dist:
             self.dist = new
             self.roll = self.design('roll', *new['roll'])
