@@ -27,7 +27,6 @@ auv_controller/config/controller.yaml``.
 """
 from __future__ import annotations
 
-import dataclasses
 from collections.abc import Mapping
 
 import math
@@ -55,7 +54,7 @@ from auv_controller.allocation import safe_command
 from auv_controller.law import Input, LawContext, Sample, make_params, param_names
 from auv_controller.inputs import (FAULT_TEXT, MAX_PENDING, Fault, LatestInputs, SampleMatcher, StepInputs,
                                    VelocityDifferencer)
-from auv_controller.params import ControllerError, ControllerParams, ControlMode, Disturbance, ModelTerms
+from auv_controller.params import ControllerError, ControllerParams, ControlMode
 
 __all__ = ['ControllerNode', 'main']
 
@@ -111,7 +110,9 @@ class ControllerNode:
                                       unit='deg/s'),
             'time_constant': declare_field(node, ActuatorParams, 'time_constant', name='actuator.time_constant_s')}
         try:
-            self.params = ControllerParams(T=1.0 / rate, **core).validate()
+            # the bench's own fields (mode, disturbance, model terms, T); the paper law's own
+            # constraints on them are checked with its parameters below (make_params)
+            self.params = ControllerParams(T=1.0 / rate, **core)
             mode = self.params.mode
             context = LawContext(T=self.params.T, mode=ControlMode.INTEGRATED if mode is ControlMode.OFF else mode,
                                  vehicle=VehicleParams(U0=speed), fins=FinParams(), actuator=ActuatorParams(**actuator))
