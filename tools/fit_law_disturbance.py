@@ -5,6 +5,7 @@ a band-pass resonator fitted to its PSD per condition and to all conditions pool
 
     bash tools/with-env.sh python tools/fit_law_disturbance.py [--seeds 101 102] [--duration 200]
 """
+
 from __future__ import annotations
 
 import argparse
@@ -43,17 +44,27 @@ def main() -> None:
         for gam in (45.0, 90.0, 135.0):
             recs: dict[str, list[np.ndarray]] = {'roll': [], 'pitch': []}
             for seed in a.seeds:
-                s = Scenario.from_mapping({'preset': 'realistic', 'mode': 'off', 'depth_m': depth,
-                                           'encounter_deg': gam, 'seed': seed, 'duration_s': a.duration,
-                                           'transient_s': 50.0})
+                s = Scenario.from_mapping(
+                    {
+                        'preset': 'realistic',
+                        'mode': 'off',
+                        'depth_m': depth,
+                        'encounter_deg': gam,
+                        'seed': seed,
+                        'duration_s': a.duration,
+                        'transient_s': 50.0,
+                    }
+                )
                 er, ep, dt = residuals(s)
                 recs['roll'].append(er)
                 recs['pitch'].append(ep)
             for axis in ('roll', 'pitch'):
                 r = fit_resonator(recs[axis], dt)
                 pooled[axis] += [x / math.sqrt(np.var(x)) for x in recs[axis]]
-                print(f'| {depth:g} | {gam:g} | {axis} | {r.w0:.3f} | {r.zeta:.3f} | {math.sqrt(r.variance):.1f} |',
-                      flush=True)
+                print(
+                    f'| {depth:g} | {gam:g} | {axis} | {r.w0:.3f} | {r.zeta:.3f} | {math.sqrt(r.variance):.1f} |',
+                    flush=True,
+                )
     for axis in ('roll', 'pitch'):
         r = fit_resonator(pooled[axis], dt)
         print(f'| pooled (unit variance) | | {axis} | {r.w0:.3f} | {r.zeta:.3f} | - |')

@@ -32,7 +32,9 @@ in lift), each fin's reference within the stops and within T_s rate_max of its m
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -186,7 +188,7 @@ class AxisDesign:
 
 def design_axis(*, inertia: float, damping: float, stiffness: float, gain: float, servo_T: float, T: float,
                 dist_w0: float, dist_zeta: float, dist_std: float, p: LqgParams, rate_max: float, lift_max: float,
-                rho: float, heave: tuple[float, float, float, float] | None = None) -> AxisDesign:
+                rho: float, heave: tuple[float, float, float, float, float] | None = None) -> AxisDesign:
     """The discrete model of one axis, its stationary Kalman filter and its LQR.
 
     ``heave`` (pitch only): (c11, c12, U0 d11, U0 d12, U0 d21) of the heave-pitch block
@@ -363,8 +365,6 @@ class LawCore:
         self.p = p
         self.ctx = ctx
         veh, act, lift = ctx.vehicle, ctx.actuator, ctx.lift
-        a, b = veh.lateral_matrices()
-        c, d = veh.vertical_matrices()
         u0 = veh.U0
         if u0 <= 0.05:
             raise LawParamError(f'vehicle U0 = {u0}: allowed > 0.05 m/s (the lqg/mpc design needs the fins\' lift)')
@@ -386,8 +386,8 @@ class LawCore:
         self.T = ctx.T
         # the cost follows the lift: at a lower speed the same rho asks less of the fins
         sched = min(1.0, (u0 / p.design_speed) ** 2)
-        self._kw = dict(servo_T=self.Ts, p=p, rate_max=act.rate_max, lift_max=self.F)
-        self._models = {'roll': dict(**roll_model(p, veh), gain=g_r, rho=p.rho_roll / sched, zeta=p.roll_dist_zeta),
+        self._kw: dict[str, Any] = dict(servo_T=self.Ts, p=p, rate_max=act.rate_max, lift_max=self.F)
+        self._models: dict[str, dict[str, Any]] = {'roll': dict(**roll_model(p, veh), gain=g_r, rho=p.rho_roll / sched, zeta=p.roll_dist_zeta),
                         'pitch': dict(**pitch_model(p, veh), gain=g_p, rho=p.rho_pitch / sched,
                                       zeta=p.pitch_dist_zeta)}
         self._cache: dict[tuple, AxisDesign] = {}
@@ -476,6 +476,8 @@ class LawCore:
 
     def _adapt(self, x: Sample, y_r: Array, y_p: Array) -> None:
         an = self.analyser
+        if an is None:
+            return
         an.update(float(x.t), y_r, y_p)
         p = self.p
         if x.t < p.adapt_warmup or x.t - self.t_switch < p.adapt_period or an.n < 2:
@@ -528,6 +530,10 @@ class LawCore:
         return cmd, sat, r1_r, r1_p
 
 
+def _holder(obj: Any) -> Callable[[], Any]:
+    return lambda: obj
+
+
 class LqgLaw(Law):
     """Reference LQG: Kalman filter (attitude, rate, fin, wave disturbance, gyro bias, AHRS
     error) and LQR on the fin rate, per axis, roll priority, anti-windup at the limits."""
@@ -536,14 +542,13 @@ class LqgLaw(Law):
     Params = LqgParams
     inputs = frozenset()
 
-    last = None  # a weakref to the most recent instance (a study reads its sea estimate)
+    #: the most recent instance, as a call (a study reads its sea estimate after a run)
+    last: Callable[[], LqgLaw] | None = None
 
     def __init__(self, params: LqgParams, context: LawContext) -> None:
-        import weakref
-
         super().__init__(params, context)
         self.core = LawCore(params.validate(), context)
-        LqgLaw.last = weakref.ref(self) if False else (lambda o=self: o)
+        LqgLaw.last = _holder(self)
 
     def reset(self) -> None:
         self.core.reset()
@@ -556,5 +561,5 @@ class LqgLaw(Law):
         vr = -float(c.roll.K[:-1] @ xr + c.roll.K[-1] * rr)
         vp = -float(c.pitch.K[:-1] @ xp + c.pitch.K[-1] * rp)
         cmd, sat, ar, ap = c.apply(rr + c.T * vr, rp + c.T * vp, al, x.mode)
-        return LawOutput(tuple(float(v) for v in cmd), float(xr[0]), float(xp[0]), float(xr[4]), float(xp[4]),
+        return LawOutput((float(cmd[0]), float(cmd[1]), float(cmd[2]), float(cmd[3])), float(xr[0]), float(xp[0]), float(xr[4]), float(xp[4]),
                          ar * c.g_r, ap * c.g_p, bool(sat))

@@ -33,7 +33,7 @@ from __future__ import annotations
 
 import math
 import time
-import weakref
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -42,7 +42,7 @@ from scipy import sparse
 from auv_core.spec import check_fields, param
 
 from .law import Law, LawContext, LawOutput, LawParamError, Sample
-from .lqg import AxisDesign, LawCore, LqgParams, design_axis, pitch_model, roll_model
+from .lqg import AxisDesign, LawCore, LqgParams, _holder
 from .params import ControlMode
 
 __all__ = ['MpcParams', 'MpcLaw', 'timing_summary']
@@ -87,7 +87,8 @@ class MpcLaw(Law):
     name = 'mpc'
     Params = MpcParams
     inputs = frozenset()
-    last: weakref.ref | None = None  # the most recent instance (a timing study reads it)
+    #: the most recent instance, as a call (a timing study reads it after a run)
+    last: Callable[[], MpcLaw] | None = None
 
     def __init__(self, params: MpcParams, context: LawContext) -> None:
         super().__init__(params, context)
@@ -101,7 +102,7 @@ class MpcLaw(Law):
         self._build()
         self._k = 0
         self._v = np.zeros(2)
-        MpcLaw.last = (lambda o=self: o)
+        MpcLaw.last = _holder(self)
 
     def _build(self) -> None:
         """The condensed QP of the core's current disturbance models (set up once per model)."""
@@ -195,7 +196,7 @@ class MpcLaw(Law):
         rr, rp = X0[self._nr - 1], X0[-1]
         cmd, sat, ar, ap = c.apply(rr + c.T * float(self._v[0]), rp + c.T * float(self._v[1]), al, x.mode)
         self.step_times.append(time.perf_counter() - t0)
-        return LawOutput(tuple(float(v) for v in cmd), float(xr[0]), float(xp[0]), float(xr[4]), float(xp[4]),
+        return LawOutput((float(cmd[0]), float(cmd[1]), float(cmd[2]), float(cmd[3])), float(xr[0]), float(xp[0]), float(xr[4]), float(xp[4]),
                          ar * c.g_r, ap * c.g_p, bool(sat))
 
 

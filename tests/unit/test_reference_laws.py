@@ -67,7 +67,7 @@ def test_limits_hold_for_any_input_and_bad_samples_give_the_safe_state(cls):
 def test_roll_only_commands_no_pitch():
     law = LqgLaw(LqgParams(), _context(ControlMode.ROLL_ONLY))
     t = 0.0
-    for k in range(200):
+    for _ in range(200):
         t += 0.01
         out = law.step(_sample(t, 0.01 * math.sin(t), 0.02 * math.sin(1.3 * t), 0.01, 0.02,
                                mode=ControlMode.ROLL_ONLY))

@@ -366,7 +366,8 @@ def leaderboard(dirs: Sequence[pathlib.Path | str]) -> str:
 
     lines = ['| depth (m) | gamma (deg) | law | seeds | roll % [95 % CI] | pitch % [95 % CI] | fin rate rms (deg/s) '
              '| at stops (%) | roll-only pitch change % | beats OFF every seed | preview roll / pitch % '
-             '| causal roll / pitch % |', '|---:|---:|---|---:|---|---|---:|---:|---:|---|---|---|']
+             '| causal roll / pitch % | OFF var roll / pitch (deg^2) |',
+             '|---:|---:|---|---:|---|---|---:|---:|---:|---|---|---|---|']
     for c in conds:
         for r in (x for x in recs if (x['depth_m'], x['encounter_deg']) == c):
             lines.append(
@@ -377,5 +378,6 @@ def leaderboard(dirs: Sequence[pathlib.Path | str]) -> str:
                 f'| {num(r, "roll_only_pitch_change_pct")} '
                 f'| {"yes" if r.get("beats_off_every_seed") == "True" else ("-" if r["law"] == "off" else "no")} '
                 f'| {num(r, "preview_roll_pct")} / {num(r, "preview_pitch_pct")} '
-                f'| {num(r, "causal_roll_pct")} / {num(r, "causal_pitch_pct")} |')
+                f'| {num(r, "causal_roll_pct")} / {num(r, "causal_pitch_pct")} '
+                f'| {num(r, "roll_var_off_deg2", ".4f")} / {num(r, "pitch_var_off_deg2", ".4f")} |')
     return '\n'.join(lines) + '\n'
