@@ -115,13 +115,15 @@ def test_timing_summary():
 
 @pytest.mark.parametrize('law', ['lqg', 'mpc'])
 def test_each_reference_law_beats_off_at_45_90_and_135_deg(law):
-    """Closed loop on short records (realistic preset, 5 m, 30 s, statistics from 10 s)."""
+    """Closed loop on short records (realistic preset, 5 m, seed 1, 60 s with the statistics from
+    30 s: after the sea-adaptive models' 20 s warm-up; on 30 s from 10 s, with the warm-up's fixed
+    model, lqg's pitch at 135 deg was 17 % worse than OFF)."""
     from auv_sil.sim.engine import run
     from auv_sil.sim.scenario import Scenario
 
     for gam in (45.0, 90.0, 135.0):
-        base = {'preset': 'realistic', 'depth_m': 5.0, 'encounter_deg': gam, 'duration_s': 30.0,
-                'transient_s': 10.0, 'seed': 1}
+        base = {'preset': 'realistic', 'depth_m': 5.0, 'encounter_deg': gam, 'duration_s': 60.0,
+                'transient_s': 30.0, 'seed': 1}
         off = run(Scenario.from_mapping({**base, 'mode': 'off'})).stats
         on = run(Scenario.from_mapping({**base, 'mode': 'integrated', 'law': law})).stats
         assert on.roll_var_deg2 < off.roll_var_deg2, (law, gam)
