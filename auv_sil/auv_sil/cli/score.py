@@ -38,7 +38,7 @@ def add_parser(sub) -> None:
     p.add_argument('--no-plots', action='store_true', help='no score.png')
     p.set_defaults(func=cmd_score)
     b = sub.add_parser('leaderboard', help="several scores' score.csv as one Markdown table")
-    b.add_argument('dirs', nargs='+', help='score folders (sil score --out DIR)')
+    b.add_argument('dirs', nargs='+', help='score folders (sil score --out DIR), DIR=LABEL to name the rows')
     b.set_defaults(func=cmd_leaderboard)
 
 

@@ -344,15 +344,20 @@ def run_score(setup: ScoreSetup, out: pathlib.Path | str, client: Any, *, bounds
 
 
 def leaderboard(dirs: Sequence[pathlib.Path | str]) -> str:
-    """A Markdown leaderboard from several scores' ``score.csv``: per condition, each law's roll
-    and pitch efficiency (mean [CI]), fin-rate rms, and the bounds."""
+    """A Markdown leaderboard from several scores' ``score.csv`` (``DIR`` or ``DIR=LABEL``): per
+    condition, each law's roll and pitch efficiency (mean [CI]), fin-rate rms, and the bounds."""
     import csv
 
     recs: list[dict[str, str]] = []
     for d in dirs:
-        path = pathlib.Path(d) / 'score.csv' if pathlib.Path(d).is_dir() else pathlib.Path(d)
+        where, _, label = str(d).partition('=')  # DIR=LABEL names the row (e.g. a law's variant)
+        path = pathlib.Path(where) / 'score.csv' if pathlib.Path(where).is_dir() else pathlib.Path(where)
         with path.open() as fh:
-            recs += list(csv.DictReader(fh))
+            rows = list(csv.DictReader(fh))
+        for r in rows:
+            if label:
+                r['law'] = label
+        recs += rows
     if not recs:
         return ''
     conds = list(dict.fromkeys((r['depth_m'], r['encounter_deg']) for r in recs))
