@@ -1,4 +1,4 @@
-"""Fit the lqg/mpc laws' disturbance models (docs/reference_laws.md 2): OFF runs of the
+"""Fit the lqg/mpc laws' disturbance models (docs/explanation/reference_laws.md 2): OFF runs of the
 realistic preset on training seeds (never the scored ones), the 1-DOF row's residual moment
 E = I rate' - U0 b22 rate + zG W angle (what the law's Kalman filter sees as the disturbance),
 a band-pass resonator fitted to its PSD per condition and to all conditions pooled.

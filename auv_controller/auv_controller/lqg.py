@@ -4,7 +4,7 @@ fin-rate command, per axis; allocation through the fins' lift rows with roll pri
 servo reference kept within the stops and the servo's linear band (anti-windup).
 
 Pure numpy / scipy (no rclpy, no plant, no sea): it reads the IMU and the fin encoders only.
-``docs/reference_laws.md`` gives the design and the tuning record.
+``docs/explanation/reference_laws.md`` gives the design and the tuning record.
 
 Per axis (roll shown; pitch uses I = c22, c = -U0 d22 and the d rows), continuous time:
 
@@ -57,7 +57,7 @@ class LqgParams:
     """The LQG law's design figures: the sensor-noise models (the realistic vehicle's), the
     disturbance models, the cost weights."""
 
-    # sensors (the design's noise models; docs/realistic-vehicle.md section 2)
+    # sensors (the design's noise models; docs/explanation/realistic-vehicle.md section 2)
     gyro_noise_density: float = param(0.01 * _DEG, unit='rad/s/sqrt(Hz)', low=0.0, high=0.01, low_open=True,
                                       doc='gyro white-noise density N (per-sample std N sqrt(1/T))',
                                       source=_MTI + ': 0.01 deg/s/sqrt(Hz)')
@@ -65,23 +65,23 @@ class LqgParams:
                                  doc='gyro bias steady std (Gauss-Markov)',
                                  source=_MTI + ': bias stability 10 deg/h as the Allan minimum, /0.6174')
     gyro_bias_time: float = param(100.0, unit='s', low=0.1, high=1e5, doc='gyro bias correlation time',
-                                  source='ASSUMPTION of the realistic preset (docs/realistic-vehicle.md 2)')
+                                  source='ASSUMPTION of the realistic preset (docs/explanation/realistic-vehicle.md 2)')
     attitude_slow_std: float = param(math.sqrt(0.3 ** 2 - 0.01 ** 2) * _DEG, unit='rad', low=0.0, high=0.1,
                                      low_open=True, doc='AHRS slow attitude error std (Gauss-Markov)',
                                      source='Xsens MT0605P: MTi-300 dynamic roll/pitch 0.3 deg RMS, less the white part')
     attitude_time: float = param(10.0, unit='s', low=0.1, high=1e4, doc='AHRS attitude error correlation time',
-                                 source='ASSUMPTION of the realistic preset (docs/realistic-vehicle.md 2)')
+                                 source='ASSUMPTION of the realistic preset (docs/explanation/realistic-vehicle.md 2)')
     attitude_white_std: float = param(0.01 * _DEG, unit='rad', low=0.0, high=0.1, low_open=True,
                                       doc='AHRS white attitude noise per sample',
-                                      source='ASSUMPTION of the realistic preset (docs/realistic-vehicle.md 2)')
+                                      source='ASSUMPTION of the realistic preset (docs/explanation/realistic-vehicle.md 2)')
     encoder_lsb: float = param(2.0 * math.pi / 4096, unit='rad', low=0.0, high=0.1, low_open=True,
                                doc='fin encoder resolution (quantisation noise lsb^2/12 per fin)',
-                               source='12-bit encoder over a turn (FinEncoderParams, docs/realistic-vehicle.md)')
-    # disturbance models: band-pass resonators (docs/reference_laws.md: fitted on OFF runs of
+                               source='12-bit encoder over a turn (FinEncoderParams, docs/explanation/realistic-vehicle.md)')
+    # disturbance models: band-pass resonators (docs/explanation/reference_laws.md: fitted on OFF runs of
     # seeds 101-102, never the scored seeds, over both depths and the three headings)
     roll_dist_w0: float = param(1.2, unit='rad/s', low=0.05, high=20.0, doc='roll disturbance centre frequency',
                                 source='design: the fits on OFF runs of seed 101 give 1.0-1.35 rad/s over the six '
-                                       'conditions (tools/fit_law_disturbance.py, docs/reference_laws.md 2); set '
+                                       'conditions (tools/fit_law_disturbance.py, docs/explanation/reference_laws.md 2); set '
                                        'above them with a wide band (zeta 0.5) to cover other headings and speeds')
     roll_dist_zeta: float = param(0.1, low=0.02, high=2.0, doc='roll disturbance damping ratio (band width)',
                                   source='design: the fits give 0.06-0.11 (narrow); widened to cover the headings')
@@ -102,15 +102,15 @@ class LqgParams:
     roll_added_inertia: float = param(486.37, unit='kg m^2', low=0.0, high=1e6,
                                       doc='roll inertia the wave loads add (their -A_add nu_dot reaction)',
                                       source='auv_waves HullWaveLoads.added_inertia of the seed hull, A_add[3, 3] '
-                                             '(docs/bounds.md 1a; tools: auv_sil.bounds.disturbance.reaction)')
+                                             '(docs/explanation/bounds.md 1a; tools: auv_sil.bounds.disturbance.reaction)')
     pitch_added_inertia: float = param(16548.39, unit='kg m^2', low=0.0, high=1e7,
                                        doc='pitch inertia the wave loads add', source='as roll_added_inertia, A_add[4, 4]')
     heave_added_mass: float = param(7996.66, unit='kg', low=0.0, high=1e7,
                                     doc='heave mass the wave loads add', source='as roll_added_inertia, A_add[2, 2]')
     pitch_heave: bool = param(True, doc='pitch model with the heave-pitch coupling (hidden heave velocity w) '
                               'instead of the 1-DOF row',
-                              source='docs/bounds.md 1a: the 1-DOF pitch row misses the heave coupling')
-    # the sea-adaptive disturbance model (docs/reference_laws.md 2)
+                              source='docs/explanation/bounds.md 1a: the 1-DOF pitch row misses the heave coupling')
+    # the sea-adaptive disturbance model (docs/explanation/reference_laws.md 2)
     adapt: bool = param(True, doc='schedule each axis\' disturbance model (centre frequency and std) on the '
                         'measured sea: a band-pass bank on the row\'s residual moment picks the frequency, its rms '
                         'the std; the fixed *_dist_* figures are used until adapt_warmup',
@@ -125,9 +125,9 @@ class LqgParams:
     adapt_period: float = param(5.0, unit='s', low=0.1, high=1e4, doc='least time between two switches',
                                 source='design')
     adapt_w_min: float = param(0.5, unit='rad/s', low=0.05, high=20.0, doc='lowest centre frequency of the bank',
-                               source='design: below the slowest encounter of docs/model.md 1.2 (0.85 rad/s)')
+                               source='design: below the slowest encounter of docs/explanation/model.md 1.2 (0.85 rad/s)')
     adapt_w_max: float = param(2.5, unit='rad/s', low=0.1, high=50.0, doc='highest centre frequency of the bank',
-                               source='design: the fitted peaks are 0.95-1.47 rad/s (docs/reference_laws.md 2); '
+                               source='design: the fitted peaks are 0.95-1.47 rad/s (docs/explanation/reference_laws.md 2); '
                                       'with 4 rad/s the residual\'s high-frequency floor (fin flapping, noise) '
                                       'won at 10 m 135 deg')
     adapt_n_w: int = param(14, low=2, high=64, doc='centre frequencies of the bank (log spaced)', source='design')
@@ -136,17 +136,17 @@ class LqgParams:
     # cost
     angle_scale: float = param(0.1 * _DEG, unit='rad', low=1e-6, high=1.0,
                                doc='angle that costs as much as the full fin rate (cost angle^2 / scale^2)',
-                               source='design (docs/reference_laws.md 3)')
+                               source='design (docs/explanation/reference_laws.md 3)')
     rho_roll: float = param(1.0, low=1e-6, high=1e6,
                             doc='weight of the roll mode\'s fin rate (v / rate_max)^2 against the angle',
-                            source='design: fin-rate rms <= 20 deg/s on the realistic preset (docs/reference_laws.md 3)')
+                            source='design: fin-rate rms <= 20 deg/s on the realistic preset (docs/explanation/reference_laws.md 3)')
     rho_pitch: float = param(10.0, low=1e-6, high=1e6, doc='weight of the pitch mode\'s fin rate',
                              source='design, 100 s records, seed 1, adaptive models: pitch at 5 m 90 deg '
                                     '3 -> 1 %, 10 -> 17 %, 30 -> 25 %, 100 -> 15 %; at 10 m 135 deg 3 -> 44 %, '
-                                    '30 -> 14 %; at 5 m 45 deg 3 -> 32 %, 30 -> 23 % (docs/reference_laws.md 3)')
+                                    '30 -> 14 %; at 5 m 45 deg 3 -> 32 %, 30 -> 23 % (docs/explanation/reference_laws.md 3)')
     fin_weight: float = param(0.01, low=0.0, high=1e6,
                               doc='weight of the mode lift (a / F)^2: keeps the fins off the stops',
-                              source='design (docs/reference_laws.md 3)')
+                              source='design (docs/explanation/reference_laws.md 3)')
     pitch_share: float = param(1.0, low=0.0, high=1.0,
                                doc='largest fraction of the lift limit the pitch mode may use (roll has priority '
                                    'within it)',

@@ -1,7 +1,7 @@
 """The reference MPC law (``law: mpc``, issue 25 item 2): the ``lqg`` law's Kalman filters and
 model, with the fin-rate commands from a constrained quadratic programme solved by OSQP.
 
-Pure numpy / scipy / OSQP (no rclpy, no plant, no sea). ``docs/reference_laws.md`` gives the
+Pure numpy / scipy / OSQP (no rclpy, no plant, no sea). ``docs/explanation/reference_laws.md`` gives the
 design and the measured solve times.
 
 - **Estimate**: the two axes' Kalman filters of :mod:`auv_controller.lqg` at the control period.

@@ -29,7 +29,7 @@ TC_NS = 1_000_000
 
 def test_parallel_runs_do_not_see_each_other(tmp_path):
     runs = {'a': ('1', '1'), 'b': ('0.7', '2')}  # name: (duration s, seed)
-    procs = {name: subprocess.Popen([sys.executable, '-m', 'auv_sil.cli', 'run', '--duration', dur,
+    procs = {name: subprocess.Popen([sys.executable, '-m', 'auv_sil.cli', 'run', '--layout', 'processes', '--duration', dur,
                                      '--transient', '0.2', '--seed', seed, '--out', str(tmp_path), '--name', name],
                                     stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
                                     stdin=subprocess.DEVNULL)
@@ -103,11 +103,13 @@ def test_nodes_get_one_blas_thread_unless_the_user_chose(monkeypatch):
 @pytest.mark.parametrize('argv,network', [(['run'], False), (['run', '--network'], True),
                                           (['campaign'], False), (['campaign', '--network'], True)])
 def test_cli_network_flag_is_the_only_way_to_a_real_network(argv, network):
+    from auv_sil.cli.commands import _graph_options  # (the commands live in auv_sil.cli.commands)
+
     args = cli.build_parser().parse_args(argv)
-    assert cli._graph_options(args).network is network
+    assert _graph_options(args).network is network
 
 
-def test_readme_says_how_to_opt_in_to_a_real_network():
-    readme = (pathlib.Path(__file__).resolve().parents[2] / 'README.md').read_text()
+def test_the_docs_say_how_to_opt_in_to_a_real_network():
+    readme = (pathlib.Path(__file__).resolve().parents[2] / 'docs/how-to/drive-a-real-vehicle.md').read_text()
     assert 'sil run --network' in readme.replace('\n', ' ')
     assert 'ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST' in readme and 'SUBNET' in readme

@@ -1,4 +1,4 @@
-"""``docs/parameters.md``: every typed parameter of the cores and of ``Scenario`` in one table
+"""``docs/reference/parameters.md``: every typed parameter of the cores and of ``Scenario`` in one table
 (default, unit, allowed range, meaning, source), generated from ``auv_core.spec``.
 
 ``python -m auv_sil.analysis.param_table --write`` (inside ``tools/with-env.sh``) rewrites the page;
@@ -65,7 +65,7 @@ def render() -> str:
            "`Scenario`'s fields marked *derived* take default, unit and range from the core field named.",
            'A value outside "allowed" is refused with one line, `<name> = <value>: allowed <range> (<unit>)`.',
            'Sources: the seed paper (`shared/seed`), `shared/reference/nps-auv-ii.md`,',
-           '`shared/reference/realistic-vehicle.md` (the realistic-vehicle classes, `docs/realistic-vehicle.md`);',
+           '`shared/reference/realistic-vehicle.md` (the realistic-vehicle classes, `docs/explanation/realistic-vehicle.md`);',
            'ASSUMPTION marks a value chosen where nothing citable exists.', '']
     for cls in CLASSES():
         doc = (cls.__doc__ or '').strip().splitlines()[0]
@@ -92,7 +92,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     group = parser.add_mutually_exclusive_group(required=True)
     group.add_argument('--write', action='store_true')
     group.add_argument('--check', action='store_true')
-    parser.add_argument('--out', default='docs/parameters.md')
+    parser.add_argument('--out', default='docs/reference/parameters.md')
     args = parser.parse_args(argv)
     path = pathlib.Path(args.out)
     text = render()
