@@ -106,5 +106,7 @@ nav:
       - The wave-free law (observer_smc): explanation/observer_smc.md
       - Realism sensitivity: explanation/sensitivity.md
       - Performance bounds: explanation/bounds.md
+      - Reference laws (lqg, mpc): explanation/reference_laws.md
+      - Leaderboard: explanation/leaderboard.md
       - Performance: explanation/performance.md
   - Changelog: changelog.md

@@ -38,7 +38,8 @@ _HPY = 13
 _REF = 17
 _RRATE = 21
 _ADES = 25
-N_STATE = 29
+_LPS = 29  # the demand low-pass: K stage 1, K stage 2, M stage 1, M stage 2
+N_STATE = 33
 
 # constants
 _IR = 0
@@ -74,7 +75,9 @@ _BOUND = 73
 _PSHARE = 74
 _LEAD = 75
 _MODE = 76  # 0: roll and pitch, 1: OFF, 2: ROLL_ONLY
-K_LEN = 77
+_LPA = 77  # the demand low-pass: a = 1 / (1 + w T)
+_LPON = 78
+K_LEN = 79
 N_OUT = 15
 
 MODE_BOTH = 0
@@ -110,6 +113,8 @@ def pack_constants(c) -> np.ndarray:  # type: ignore[no-untyped-def]
     kc[_LP], kc[_KP], kc[_ETAP] = lw.lambda_pitch, lw.k_pitch, lw.eta_pitch
     kc[_BOUND], kc[_PSHARE] = lw.boundary, lw.pitch_share
     kc[_LEAD] = lw.servo_lead * c.Ts / c.T  # as the reference: (lead Ts) / T
+    kc[_LPON] = 1.0 if lw.demand_lowpass > 0.0 else 0.0
+    kc[_LPA] = 1.0 / (1.0 + lw.demand_lowpass * c.T)  # as the reference computes it
     mode = c.params.mode
     kc[_MODE] = (MODE_OFF if mode is ControlMode.OFF else
                  MODE_ROLL_ONLY if mode is ControlMode.ROLL_ONLY else MODE_BOTH)
@@ -242,6 +247,14 @@ def step(cs, kc, out, phi, theta, p, q, r, a0, a1, a2, a3, w0, w1, w2, w3):
     m_des = -d_mh - I_p * (lp * q_f + kc[_KP] * s2 + kc[_ETAP] * _sat(s2 / bound))
     k_des *= kc[_SCHED]
     m_des *= kc[_SCHED]
+    if kc[_LPON] > 0.5:  # the demand low-pass, as the reference (two first-order stages)
+        a = kc[_LPA]
+        cs[_LPS] = a * cs[_LPS] + (1.0 - a) * k_des
+        cs[_LPS + 1] = a * cs[_LPS + 1] + (1.0 - a) * cs[_LPS]
+        cs[_LPS + 2] = a * cs[_LPS + 2] + (1.0 - a) * m_des
+        cs[_LPS + 3] = a * cs[_LPS + 3] + (1.0 - a) * cs[_LPS + 2]
+        k_des = cs[_LPS + 1]
+        m_des = cs[_LPS + 3]
     mode = kc[_MODE]
     if mode == MODE_OFF:
         k_des = 0.0
