@@ -17,7 +17,7 @@ __all__ = ['add_parser', 'cmd_score', 'cmd_leaderboard']
 
 def add_parser(sub) -> None:
     """Add ``score`` and ``leaderboard`` to the ``sil`` parser's subparsers."""
-    p = sub.add_parser('score', help="a law's scorecard: efficiency with 95 % CI, the gap to the preview and "
+    p = sub.add_parser('score', help="a law's scorecard: efficiency with 95 %% CI, the gap to the preview and "
                                      'causal bounds, fin wear, mean attitude, worst seed, per condition')
     p.add_argument('law', help='a registered law (sil laws), or off for the OFF baseline')
     p.add_argument('--preset', default='realistic', help='scenario preset (default realistic)')
