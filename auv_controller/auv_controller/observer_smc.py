@@ -5,7 +5,7 @@ AHRS attitude and gyro rates (``/auv/imu``) and the encoder fin angles
 (``/auv/fins/state``); no wave wrench, no water-relative velocity. It commands fin rates
 (``FinRateCommand``) that move each fin's servo reference to the allocated angle.
 
-Model (per axis, decoupled; docs/observer_smc.md, the plant's rows [2], [3]):
+Model (per axis, decoupled; docs/explanation/observer_smc.md, the plant's rows [2], [3]):
 
     roll:  I_r p_dot = U0 b22 p - zG W cos(theta) sin(phi) + K_fin(alpha) + D_K
     pitch: I_p q_dot = U0 d22 q - zG W sin(theta)          + M_fin(alpha) + D_M
@@ -53,12 +53,16 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
+import numpy as np
+
+from auv_core.jit import COMPILED
 from auv_core.spec import check_fields, param
 from auv_core.actuator import ActuatorParams
 from auv_core.fin_lift import FinLiftParams
 from auv_core.fins import FinParams
 from auv_core.vehicle import VehicleParams
 
+from . import observer_jit
 from .controller import ControllerOutput
 from .params import ControllerInputError, ControllerParamError, ControllerParams, ControlMode
 
@@ -67,12 +71,12 @@ __all__ = ['ObserverSmcController', 'ObserverSmcParams', 'EsoAxis']
 
 @dataclass(frozen=True, kw_only=True)
 class ObserverSmcParams:
-    """Gains of the wave-free law (choices of this bench; docs/observer_smc.md)."""
+    """Gains of the wave-free law (choices of this bench; docs/explanation/observer_smc.md)."""
 
     observer_bandwidth: float = param(6.0, unit='rad/s', low=0.0, high=50.0, low_open=True,
                                       doc='extended-state observer bandwidth w_o of the roll axis (multiple pole)',
                                       source='design: tuned on the realistic preset, 60 s, seed 1 '
-                                             '(docs/observer_smc.md); order 2: 4 -> 67 / 95 %, 6 -> 83 / 97 %, '
+                                             '(docs/explanation/observer_smc.md); order 2: 4 -> 67 / 95 %, 6 -> 83 / 97 %, '
                                              '10 -> 94 % (90 deg) roll at 135 / 45 deg')
     observer_order: int = param(2, low=1, high=2, doc='extended-state observer order: 1 (disturbance) or 2 '
                                 '(disturbance and its rate: no lag in the wave band, more noise)',
@@ -127,6 +131,13 @@ class ObserverSmcParams:
     servo_lead: float = param(0.0, low=0.0, high=1.0,
                               doc='fraction of the servo time constant the reference leads by (0: none)',
                               source='design')
+    demand_lowpass: float = param(10.0, unit='rad/s', low=0.0, high=1000.0,
+                                  doc='corner of a second-order (critically damped) low-pass on the demanded '
+                                      'moments, against the gyro noise the observer passes to the fins (0: none)',
+                                  source='issue 25 (docs/explanation/reference_laws.md 4), realistic preset, 100 s, seed 1, '
+                                         'roll / pitch % and fin-rate rms: 5 m 90 deg: 0 -> 94.2 / 54.8, 37.0 deg/s; '
+                                         '10 -> 95.5 / 57.7, 22.7; 7 -> 94.7 / 56.2, 20.9; 5 -> 91.8 / 49.6, 19.7; '
+                                         '10 m 135 deg: 0 -> 40.9 / 65.5, 40.1; 10 -> 41.9 / 77.3, 22.8')
     # the controller's model against the plant's (robustness studies; 1: the plant's own)
     model_inertia_scale: float = param(1.0, low=0.1, high=10.0, doc='factor on the model inertias I_r, I_p',
                                        source='1: the plant\'s a22, c22')
@@ -227,11 +238,12 @@ class ObserverSmcController:
     surfaces; eps1, eps2 = the disturbance estimates D_hat (N m); M_roll_des, M_pitch_des =
     the allocated moments; saturated = the allocation clipped a demand)."""
 
-    compiled = False  # plain Python at the realistic vehicle's 100 Hz (docs/observer_smc.md)
-
     def __init__(self, params: ControllerParams, vehicle: VehicleParams, actuator: ActuatorParams,
                  law: ObserverSmcParams | None = None, lift: FinLiftParams | None = None,
-                 fins: FinParams | None = None) -> None:
+                 fins: FinParams | None = None, *, compiled: bool = COMPILED) -> None:
+        # compiled: ``step`` runs the kernel ``observer_jit.step`` (bit-identical to the
+        # plain-float path below, tests/unit/test_observer_jit.py); False: the reference
+        self.compiled = bool(compiled)
         self.params = params.validate()
         self.law = (law or ObserverSmcParams()).validate()
         self.vehicle = vehicle.validate()
@@ -271,6 +283,9 @@ class ObserverSmcController:
         pos, sign = fp.positions.tolist(), fp.mounting_sign.tolist()
         self.flap = [(pos[i][1] * sign[i] * fp.a1, pos[i][1] * sign[i] * fp.a2,
                       -pos[i][0] * sign[i] * fp.a1, -pos[i][0] * sign[i] * fp.a2) for i in range(4)]
+        if self.compiled:  # constants, state and output arrays of observer_jit.step
+            self.kernel_args = (np.zeros(observer_jit.N_STATE), observer_jit.pack_constants(self),
+                                np.zeros(observer_jit.N_OUT))
         self.reset()
 
     def reset(self) -> None:
@@ -279,6 +294,9 @@ class ObserverSmcController:
         self.ref = [0.0] * 4
         self.ref_rate = [0.0] * 4  # the rate commanded last period (the servo reference's ramp)
         self.alpha_des_prev = [0.0] * 4
+        self.lp = [0.0, 0.0, 0.0, 0.0]  # the demand low-pass: (K stage 1, K stage 2, M stage 1, M stage 2)
+        if self.compiled:
+            self.kernel_args[0][:] = 0.0
 
     def _f(self, alpha: float) -> float:
         return math.sin(alpha) * math.cos(alpha) if self.lift.law == 'sincos' else alpha
@@ -293,6 +311,8 @@ class ObserverSmcController:
         wrench and the velocities are not read (the law has no wave knowledge)."""
         if alpha is None:
             raise ControllerInputError('alpha: the observer law needs the measured fin angles')
+        if self.compiled:
+            return self._step_compiled(phi, theta, p, q, r, alpha, omega)
         al = [float(x) for x in alpha]
         values = (phi, theta, p, q, *al)
         if not all(-math.inf < v < math.inf for v in values):
@@ -341,6 +361,14 @@ class ObserverSmcController:
         m_des = -d_mh - self.I_p * (lw.lambda_pitch * q_f + lw.k_pitch * s2 + lw.eta_pitch * _sat(s2 / lw.boundary))
         k_des *= self.schedule
         m_des *= self.schedule
+        if lw.demand_lowpass > 0.0:  # two first-order stages (backward Euler), unit DC gain
+            a = 1.0 / (1.0 + lw.demand_lowpass * self.T)
+            lp = self.lp
+            lp[0] = a * lp[0] + (1.0 - a) * k_des
+            lp[1] = a * lp[1] + (1.0 - a) * lp[0]
+            lp[2] = a * lp[2] + (1.0 - a) * m_des
+            lp[3] = a * lp[3] + (1.0 - a) * lp[2]
+            k_des, m_des = lp[1], lp[3]
         if mode is ControlMode.OFF:
             k_des = m_des = 0.0
         elif mode is ControlMode.ROLL_ONLY:
@@ -378,3 +406,16 @@ class ObserverSmcController:
         omegadot = tuple((c - w) / self.T for c, w in zip(cmd, om))
         return ControllerOutput(tuple(cmd), omegadot, s1, s2, d_k, d_m, k_alloc, m_alloc,  # type: ignore[arg-type]
                                 saturated, False, False)
+
+    def _step_compiled(self, phi, theta, p, q, r, alpha, omega) -> ControllerOutput:  # type: ignore[no-untyped-def]
+        """``step`` through ``observer_jit.step`` (same checks, same message)."""
+        a0, a1, a2, a3 = (float(x) for x in alpha)
+        w0, w1, w2, w3 = (0.0, 0.0, 0.0, 0.0) if omega is None else (float(x) for x in omega)
+        cs, kc, out = self.kernel_args
+        if observer_jit.step(cs, kc, out, float(phi), float(theta), float(p), float(q), float(r),
+                             a0, a1, a2, a3, w0, w1, w2, w3):
+            values = (phi, theta, p, q, a0, a1, a2, a3)
+            raise ControllerInputError(f'non-finite input (phi, theta, p, q, alpha) = {values!r}')
+        o = out.tolist()
+        return ControllerOutput((o[0], o[1], o[2], o[3]), (o[4], o[5], o[6], o[7]), o[8], o[9], o[10],
+                                o[11], o[12], o[13], o[14] != 0.0, False, False)

@@ -33,7 +33,7 @@ def rogue(monkeypatch):
 
 def test_the_registry_has_the_builtins_and_the_installed_example():
     names = registry.names()
-    assert names[:2] == ['observer_smc', 'paper_smc'] and 'pd_rate' in names
+    assert names[:4] == ['lqg', 'mpc', 'observer_smc', 'paper_smc'] and 'pd_rate' in names
     cls = registry.get('pd_rate')
     assert cls.name == 'pd_rate' and cls.__module__ == 'pd_rate_law'
     assert param_names(cls) == ['k_rate_roll', 'k_angle_roll', 'k_rate_pitch', 'k_angle_pitch', 'slew_s']

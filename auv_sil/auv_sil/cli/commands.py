@@ -1,4 +1,4 @@
-"""Command line of the SIL bench: ``sil experiment | campaign | run | params | presets | report | replay | play | sweep``.
+"""Command line of the SIL bench: ``sil experiment | campaign | run | params | presets | report | replay | play | sweep | score | leaderboard``.
 
 Run it as ``tools/ros2run auv_sil sil <command> ...`` (or ``ros2 run auv_sil sil ...`` on a
 full ROS 2 install, or ``python -m auv_sil.cli ...`` inside ``tools/with-env.sh``). Every
@@ -568,7 +568,7 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument('--controller', choices=['bench', 'external'], default='bench',
                    help="bench: the bench's controller node runs the scenario's law (default); external: no bench "
                         "controller: the lockstep waits for your own node on the same ROS domain (give --domain-id) "
-                        "that reads /auv/imu and /auv/fins/state and publishes /auv/fins/cmd (docs/graph.md)")
+                        "that reads /auv/imu and /auv/fins/state and publishes /auv/fins/cmd (docs/reference/graph.md)")
     p.add_argument('--out', default='bags', help='folder that receives the bag')
     p.add_argument('--name', help='bag folder name (default: the scenario label)')
     p.add_argument('--force', action='store_true',
@@ -614,6 +614,8 @@ def build_parser() -> argparse.ArgumentParser:
     _add_bag_commands(sub, scenario_args, graph_args)
     from auv_sil.cli.sweep import add_parser as add_sweep_parser
     add_sweep_parser(sub)
+    from auv_sil.cli.score import add_parser as add_score_parser
+    add_score_parser(sub)
     return parser
 
 

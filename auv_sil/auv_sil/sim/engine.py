@@ -1,6 +1,6 @@
 """In-process engine: the wave, plant and controller cores coupled without DDS.
 
-The loop is the step order of ``docs/conventions.md``, the same one the node graph runs:
+The loop is the step order of ``docs/reference/conventions.md``, the same one the node graph runs:
 
 1. the plant's state at t_k (what the plant node publishes);
 2. the backward-difference acceleration nu_dot_k = (nu_k - nu_{k-1})/Tc of the odometry's
@@ -39,6 +39,7 @@ from auv_waves.loads import HullWaveLoads
 from auv_waves.motion import BackwardDifference
 
 from auv_sil.errors import NoRecordError
+from auv_sil.sim import core_cache, engine_realistic
 from auv_sil.sim.scenario import Scenario, build_law, core_params
 from auv_sil.sim.stats import RunStats, run_stats
 
@@ -72,7 +73,7 @@ def build_cores(s: Scenario, *, compiled: bool | None = None) -> Cores:
     kw = {} if compiled is None else {'compiled': compiled}
     plant = Plant(p.plant, eta0=[0.0, 0.0, s.depth_m, math.radians(s.initial_roll_deg),
                                  math.radians(s.initial_pitch_deg), 0.0], **kw)
-    waves = HullWaveLoads(p.waves, s.control_period, **kw)
+    waves = core_cache.wave_loads(p.waves, s.control_period, **kw)  # built once per sea and thread
     law = build_law(s, compiled=compiled)
     off_core = None
     if law is None:
@@ -175,7 +176,8 @@ def run(s: Scenario, *, record: bool = False, fused: bool | None = None,
     """Run scenario ``s`` in-process; return statistics (and the time series if ``record``).
 
     ``fused`` (default: whenever the cores are compiled) runs the whole loop in one
-    compiled call (``engine_jit.run_loop``) over the same per-step kernels that the
+    compiled call (``engine_jit.run_loop``; with realistic sensors
+    ``engine_realistic_jit.run_loop``) over the same per-step kernels that the
     classes call; ``fused=False`` steps through the classes from Python, as the nodes do.
     Both give bit-identical results (``tests/unit/test_compiled_cores.py``). ``compiled``: as
     for :func:`build_cores` (``compiled=False`` is the reference path, never fused).
@@ -183,8 +185,10 @@ def run(s: Scenario, *, record: bool = False, fused: bool | None = None,
     s.validate()
     cores = build_cores(s, compiled=compiled)
     if fused is None:
-        fused = _fusable(cores)
+        fused = _fusable(cores) or engine_realistic.fusable(cores)
     if fused:
+        if cores.sensing.realistic:  # sensors and law compiled too (engine_realistic_jit)
+            return engine_realistic.run_fused(s, cores, record)
         return _run_fused(s, cores, record)
     plant, waves, law, motion = cores.plant, cores.waves, cores.law, cores.motion
     sense = cores.sensing.sense
