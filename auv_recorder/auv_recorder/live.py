@@ -3,7 +3,7 @@
 :class:`LiveServer` serves topics to Foxglove (or any client of the Foxglove WebSocket
 protocol that offers the subprotocol ``foxglove.sdk.v1``: foxglove-sdk's server refuses a
 client that offers only the older name ``foxglove.websocket.v1``, with HTTP 400;
-``docs/how-to/live-viewers.md`` lists the viewers) exactly as the bag stores them: one channel per topic
+``docs/reference/live-viewers.md`` lists the viewers) exactly as the bag stores them: one channel per topic
 with message encoding ``cdr`` and the topic type's ``ros2msg`` schema (the concatenated
 definition of :mod:`auv_bag.msgdefs`, the bag's Schema record), and each message as the CDR
 bytes it arrived as, with the caller's log time (the bench passes sim time, as the

@@ -257,7 +257,7 @@ def test_play_live_serves_the_bag_at_its_log_times(tmp_path, plain_bag):
 
 
 def test_which_viewers_the_server_accepts_and_what_a_refused_one_sees():
-    """docs/how-to/live-viewers.md (issue 24, bug 10): foxglove-sdk's server speaks the
+    """docs/reference/live-viewers.md (issue 24, bug 10): foxglove-sdk's server speaks the
     ``foxglove.sdk.v1`` subprotocol only. A viewer that offers it (alone or beside the older
     ``foxglove.websocket.v1``) gets the server's serverInfo; one that offers only
     ``foxglove.websocket.v1``, or no subprotocol, gets HTTP 400 at the handshake and the
