@@ -70,7 +70,7 @@ def test_a_missing_declaration_is_reported(ws: pathlib.Path) -> None:
 def test_a_missing_python_library_is_reported_with_its_rosdep_key(ws: pathlib.Path) -> None:
     edit(ws / 'auv_sil' / 'package.xml', '  <exec_depend>python3-matplotlib</exec_depend>\n', '')
     problems = cpm.check_workspace(ws)
-    assert len(problems) == 1 and 'auv_sil uses python3-matplotlib (auv_sil/plots.py' in problems[0], problems
+    assert len(problems) == 1 and 'auv_sil uses python3-matplotlib (auv_sil/analysis/plots.py' in problems[0], problems
 
 
 def test_an_unused_declaration_is_reported(ws: pathlib.Path) -> None:

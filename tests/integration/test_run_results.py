@@ -14,7 +14,6 @@ its RTF, and the whole wall time apart.
 from __future__ import annotations
 
 import csv
-import math
 import re
 import subprocess
 import sys
@@ -62,7 +61,8 @@ def test_garbage_on_a_nodes_stdout_does_not_touch_the_result(garbage_env, tmp_pa
     assert run.sim_s == pytest.approx(3.0, abs=1e-9)
     assert run.missing == 0
     assert 0.0 < run.lockstep_wall_s < run.wall_s
-    assert run.rtf == pytest.approx(run.sim_s / run.lockstep_wall_s, rel=2e-3, abs=2e-3)
+    # the plant's own RTF against the runner's lockstep wall time, which its lines give to 1 ms
+    assert run.rtf == pytest.approx(run.sim_s / run.lockstep_wall_s, rel=2e-3 + 6e-4 / run.lockstep_wall_s, abs=2e-3)
     row = graph_row(run)
     assert row.status == 'ok' and row.extra['rtf'] == run.rtf and row.wall_s == run.wall_s
     assert row.stats is not None and row.stats.n_samples > 0
@@ -80,7 +80,8 @@ def test_the_last_line_of_sil_run_gives_the_rtf_of_the_wall_time_it_names(tmp_pa
     sim, lockstep, rtf, wall = map(float, m.groups())
     assert sim == 3.0 and lockstep < wall
     # the printed RTF is the printed simulated time over the printed wall time (to the rounding)
-    assert math.isclose(rtf, sim / lockstep, rel_tol=0.01, abs_tol=0.01), last
+    # (the lockstep's wall time is printed to 0.01 s: the RTF lies between sim / (lockstep +- 0.005))
+    assert sim / (lockstep + 0.0051) * 0.99 <= rtf <= sim / max(lockstep - 0.0051, 1e-6) * 1.01, last
     with (out / 'r.csv').open() as fh:
         row = next(csv.DictReader(fh))
     assert float(row['wall_s']) == pytest.approx(wall, abs=0.051)

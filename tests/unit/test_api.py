@@ -163,7 +163,9 @@ def test_experiment_to_pandas():
     res = auv_sil.experiment(duration_s=0.2, transient_s=0.05, jobs=1)
     df = res.to_pandas()
     assert len(df) == len(res.rows) == 18
-    assert list(df.columns[:6]) == ['preset', 'depth_m', 'encounter_deg', 'mode', 'disturbance', 'roll_var_deg2']
+    assert list(df.columns[:7]) == ['preset', 'law', 'depth_m', 'encounter_deg', 'mode', 'disturbance',
+                                    'roll_var_deg2']
+    assert set(df['law']) == {'paper_smc'} and set(df['law_params']) == {'{}'}
     assert df['roll_var_deg2'].tolist() == [r.stats.roll_var_deg2 for r in res.rows]
     assert df['roll_efficiency_pct'].tolist()[1] == res.rows[1].roll_efficiency_pct
     assert sorted(set(df['mode'])) == ['integrated', 'off', 'roll_only']
