@@ -183,7 +183,7 @@ class MpcLaw(Law):
             u = np.concatenate([self._lim - cx, self._ub])
             self._solver.update(q=q, l=l, u=u)
             ts = time.perf_counter()
-            res = self._solver.solve()
+            res = self._solver.solve(raise_error=False)  # the status is checked below
             self.solve_times.append(time.perf_counter() - ts)
             ok = res.info.status in ('solved', 'solved inaccurate') and res.x is not None \
                 and np.all(np.isfinite(res.x))
