@@ -61,6 +61,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from auv_core.frames import rotation_zyx
 from auv_core.spec import check_fields, param
 from auv_core.vehicle import check_named_fields
 from auv_plant.errors import PlantInputError, PlantParamError
@@ -457,13 +458,8 @@ def ssa(angle: float) -> float:
 
 
 def _rot_and_t(phi: float, theta: float, psi: float) -> tuple[NDArray[np.float64], NDArray[np.float64]]:
-    sph, cph, sth, cth, sps, cps = (math.sin(phi), math.cos(phi), math.sin(theta),
-                                    math.cos(theta), math.sin(psi), math.cos(psi))
-    rot = np.array([
-        [cps * cth, -sps * cph + cps * sth * sph, sps * sph + cps * cph * sth],
-        [sps * cth, cps * cph + sph * sth * sps, -cps * sph + sth * sps * cph],
-        [-sth, cth * sph, cth * cph],
-    ])
+    sph, cph, sth, cth = math.sin(phi), math.cos(phi), math.sin(theta), math.cos(theta)
+    rot = rotation_zyx(phi, theta, psi)  # R_zyx, the same expressions as here before
     tmat = np.array([
         [1.0, sph * sth / cth, cph * sth / cth],
         [0.0, cph, -sph],
